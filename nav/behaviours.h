@@ -1,0 +1,139 @@
+// The paper's two behaviours and their arbiter (Fig. 3): obstacle avoidance has priority over
+// target tracking; with neither active the rover cruises. Commands are normalised:
+// forward in [0, 1] (fraction of the rover's top speed), turn in [-1, 1] with positive turning
+// left (counter-clockwise seen from above).
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "nav/fields.h"
+#include "nav/foe.h"
+#include "nav/ttc.h"
+
+namespace roverloop::nav {
+
+enum class Behaviour { kCruise, kAvoid, kTrack, kStop };
+const char* to_string(Behaviour b);
+
+struct Command {
+  double forward = 0.0;  // [0, 1]
+  double turn = 0.0;     // [-1, 1], + = left
+};
+
+struct AvoidParams {
+  double ttc_threshold_s = 4.0;  // a cluster with a mean TTC under this is an obstacle; the
+                                 // paper's threshold is relative and not published
+  double turn = 1.0;             // turn command while avoiding (magnitude)
+  double forward = 0.1;          // forward command while avoiding
+  int hold_frames = 3;           // keep turning this many frames after the last trigger
+  bool side_from_foe = true;     // left/right of the FOE (true) or of the image centre (false)
+  double roi_top = 0.0;          // clusters whose centroid row, as a fraction of the height,
+  double roi_bottom = 1.0;       //   lies outside [roi_top, roi_bottom] are not obstacles
+};
+
+template <class V>
+void visit_fields(AvoidParams& p, V& v) {
+  v.field({"ttc_threshold_s", 0, 1000, "s", "cluster mean TTC under which it is avoided"},
+          p.ttc_threshold_s);
+  v.field({"turn", 0, 1, "", "turn command while avoiding"}, p.turn);
+  v.field({"forward", 0, 1, "", "forward command while avoiding"}, p.forward);
+  v.field({"hold_frames", 0, 1000, "frames", "frames to keep turning after the last trigger"},
+          p.hold_frames);
+  v.field({"side_from_foe", 0, 1, "", "judge left/right from the FOE, else the image centre"},
+          p.side_from_foe);
+  v.field({"roi_top", 0, 1, "", "top of the obstacle rows, fraction of the height"}, p.roi_top);
+  v.field({"roi_bottom", 0, 1, "", "bottom of the obstacle rows, fraction of the height"},
+          p.roi_bottom);
+}
+
+struct TargetParams {
+  double window_px = 20.0;         // half-width of the window around the FOE kept for the target
+  double turn_gain_per_px = 0.01;  // turn command per pixel of offset outside the window
+  double forward = 1.0;            // forward command while tracking
+  double stop_ttc_s = 3.0;         // the target is reached when its TTC falls under this
+  int confirm_frames = 2;          // ... for this many frames in a row
+  double support_radius_px = 30.0; // features this close to the target measure its expansion
+  int min_support = 3;             // fewer support features: TTC from the FOE instead
+  double ttc_smoothing = 0.5;      // weight of the newest expansion rate (exponential average)
+  int edge_margin_px = 4;          // lost when the target comes this close to the image edge
+};
+
+template <class V>
+void visit_fields(TargetParams& p, V& v) {
+  v.field({"window_px", 0, 1000, "px", "half-width of the window around the FOE"}, p.window_px);
+  v.field({"turn_gain_per_px", 0, 1, "1/px", "turn command per pixel outside the window"},
+          p.turn_gain_per_px);
+  v.field({"forward", 0, 1, "", "forward command while tracking"}, p.forward);
+  v.field({"stop_ttc_s", 0, 1000, "s", "target TTC at which the rover stops"}, p.stop_ttc_s);
+  v.field({"confirm_frames", 1, 100, "frames", "frames under stop_ttc_s before stopping"},
+          p.confirm_frames);
+  v.field({"support_radius_px", 1, 1000, "px", "radius of the support features"},
+          p.support_radius_px);
+  v.field({"min_support", 1, 1000, "", "support features needed for the expansion TTC"},
+          p.min_support);
+  v.field({"ttc_smoothing", 0.01, 1, "", "weight of the newest expansion rate"}, p.ttc_smoothing);
+  v.field({"edge_margin_px", 0, 100, "px", "margin at which the target counts as lost"},
+          p.edge_margin_px);
+}
+
+// Per-cluster facts the avoidance behaviour reads.
+struct ClusterView {
+  cv::Point2f centroid;
+  int members = 0;
+  int left = 0;   // members left of the reference column
+  int right = 0;
+  ClusterTtc ttc;
+};
+
+struct AvoidState {
+  bool active = false;
+  int direction = 0;     // +1 turn left, -1 turn right
+  int trigger = -1;      // index of the triggering cluster this frame, -1 for none
+  int hold_left = 0;     // frames of hold remaining
+  float trigger_ttc_s = 0.f;
+};
+
+class ObstacleAvoidance {
+ public:
+  explicit ObstacleAvoidance(const AvoidParams& p);
+  // Updates the state from this frame's clusters; `height` is the image height.
+  void update(const std::vector<ClusterView>& clusters, int height, AvoidState& state) const;
+  Command command(const AvoidState& s) const;
+  const AvoidParams& params() const { return p_; }
+
+ private:
+  AvoidParams p_;
+};
+
+struct TargetState {
+  bool designated = false;  // an operator gave a target
+  bool tracked = false;     // its position is known in the current frame
+  bool lost = false;        // it was designated and tracking failed
+  bool reached = false;     // its TTC fell under stop_ttc_s: the rover stops
+  cv::Point2f position;     // current image position
+  cv::Point2f previous;
+  float ttc_s = 0.f;
+  bool ttc_ok = false;
+  int support = 0;            // support features used this frame
+  double rate_per_frame = 0;  // smoothed expansion rate (1 / TTC in frames)
+  bool rate_init = false;
+  int under_frames = 0;
+  double offset_px = 0.0;     // horizontal offset from the reference column
+};
+
+class TargetTracking {
+ public:
+  explicit TargetTracking(const TargetParams& p);
+  // After the target point was tracked to `state.position` (or failed: `tracked` false),
+  // measures its TTC from the expansion of nearby flow, or from the FOE, and sets `reached`.
+  void update(const std::vector<FlowVector>& flow, const FoeResult& foe, double ref_x,
+              double dt_s, const cv::Size& image, TargetState& state) const;
+  Command command(const TargetState& s) const;
+  const TargetParams& params() const { return p_; }
+
+ private:
+  TargetParams p_;
+};
+
+}  // namespace roverloop::nav

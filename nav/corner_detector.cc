@@ -1,0 +1,198 @@
+#include "nav/corner_detector.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace roverloop::nav {
+
+void check(const CornerParams& p, const std::string& prefix) {
+  check_ranges(p, prefix);
+  if (p.window_px % 2 == 0)
+    throw std::invalid_argument(prefix + ".window_px = " + std::to_string(p.window_px) +
+                                " must be odd");
+}
+
+CornerDetector::CornerDetector(const CornerParams& params) : p_(params) { check(p_); }
+
+void CornerDetector::reserve(size_t max_new, CornerResult& out) {
+  out.corners.reserve(max_new);
+  out.strength.reserve(max_new);
+}
+
+void CornerDetector::eigen_map(const cv::Mat& gray) {
+  const int w = gray.cols, h = gray.rows;
+  // strict 3x3 maxima are at most one pixel in four: the candidate list never grows again
+  candidates_.reserve(static_cast<size_t>(w) * h / 4 + 1);
+  ixx_.create(h, w, CV_32F);
+  ixy_.create(h, w, CV_32F);
+  iyy_.create(h, w, CV_32F);
+  eig_.create(h, w, CV_32F);
+  // sobel 3x3 gradients, scaled so a step of 1 (grey/255) per pixel gives 1
+  constexpr float k = 1.f / (8.f * 255.f);
+  for (int y = 0; y < h; ++y) {
+    float* xx = ixx_.ptr<float>(y);
+    float* xy = ixy_.ptr<float>(y);
+    float* yy = iyy_.ptr<float>(y);
+    if (y == 0 || y == h - 1) {
+      std::fill(xx, xx + w, 0.f);
+      std::fill(xy, xy + w, 0.f);
+      std::fill(yy, yy + w, 0.f);
+      continue;
+    }
+    const uchar* a = gray.ptr<uchar>(y - 1);
+    const uchar* b = gray.ptr<uchar>(y);
+    const uchar* c = gray.ptr<uchar>(y + 1);
+    xx[0] = xy[0] = yy[0] = 0.f;
+    xx[w - 1] = xy[w - 1] = yy[w - 1] = 0.f;
+    for (int x = 1; x < w - 1; ++x) {
+      const int gx = (a[x + 1] - a[x - 1]) + 2 * (b[x + 1] - b[x - 1]) + (c[x + 1] - c[x - 1]);
+      const int gy = (c[x - 1] - a[x - 1]) + 2 * (c[x] - a[x]) + (c[x + 1] - a[x + 1]);
+      const float fx = static_cast<float>(gx) * k, fy = static_cast<float>(gy) * k;
+      xx[x] = fx * fx;
+      xy[x] = fx * fy;
+      yy[x] = fy * fy;
+    }
+  }
+  // box sums over the window: running column sums down the image, a running row sum across
+  const int r = p_.window_px / 2;
+  col_xx_.assign(w, 0.f);
+  col_xy_.assign(w, 0.f);
+  col_yy_.assign(w, 0.f);
+  for (int y = 0; y < 2 * r; ++y) {
+    for (int x = 0; x < w; ++x) {
+      col_xx_[x] += ixx_.at<float>(y, x);
+      col_xy_[x] += ixy_.at<float>(y, x);
+      col_yy_[x] += iyy_.at<float>(y, x);
+    }
+  }
+  for (int y = 0; y < h; ++y) std::fill(eig_.ptr<float>(y), eig_.ptr<float>(y) + w, 0.f);
+  for (int y = r; y < h - r; ++y) {
+    const float* axx = ixx_.ptr<float>(y + r);
+    const float* axy = ixy_.ptr<float>(y + r);
+    const float* ayy = iyy_.ptr<float>(y + r);
+    for (int x = 0; x < w; ++x) {
+      col_xx_[x] += axx[x];
+      col_xy_[x] += axy[x];
+      col_yy_[x] += ayy[x];
+    }
+    float sxx = 0.f, sxy = 0.f, syy = 0.f;
+    for (int x = 0; x < 2 * r; ++x) {
+      sxx += col_xx_[x];
+      sxy += col_xy_[x];
+      syy += col_yy_[x];
+    }
+    float* e = eig_.ptr<float>(y);
+    for (int x = r; x < w - r; ++x) {
+      sxx += col_xx_[x + r];
+      sxy += col_xy_[x + r];
+      syy += col_yy_[x + r];
+      // smaller root of det(M - lambda I) = 0
+      const float half_tr = 0.5f * (sxx + syy);
+      const float half_diff = 0.5f * (sxx - syy);
+      e[x] = half_tr - std::sqrt(half_diff * half_diff + sxy * sxy);
+      sxx -= col_xx_[x - r];
+      sxy -= col_xy_[x - r];
+      syy -= col_yy_[x - r];
+    }
+    const float* rxx = ixx_.ptr<float>(y - r);
+    const float* rxy = ixy_.ptr<float>(y - r);
+    const float* ryy = iyy_.ptr<float>(y - r);
+    for (int x = 0; x < w; ++x) {
+      col_xx_[x] -= rxx[x];
+      col_xy_[x] -= rxy[x];
+      col_yy_[x] -= ryy[x];
+    }
+  }
+}
+
+void CornerDetector::detect(const cv::Mat& gray, CornerResult& out,
+                            const std::vector<cv::Point2f>& keep_away, int max_new) {
+  CV_Assert(gray.type() == CV_8UC1);
+  out.corners.clear();
+  out.strength.clear();
+  out.max_response = 0.f;
+  out.threshold = 0.f;
+  const int w = gray.cols, h = gray.rows;
+  const int border = std::max(p_.border_px, p_.window_px / 2 + 1);
+  if (w <= 2 * border + 2 || h <= 2 * border + 2) return;
+  eigen_map(gray);
+
+  float max_v = 0.f;
+  for (int y = border; y < h - border; ++y) {
+    const float* e = eig_.ptr<float>(y);
+    for (int x = border; x < w - border; ++x) max_v = std::max(max_v, e[x]);
+  }
+  const float thr =
+      std::max(static_cast<float>(p_.noise_threshold), static_cast<float>(p_.quality_level) * max_v);
+  out.max_response = max_v;
+  out.threshold = thr;
+  if (max_v <= 0.f || max_v < static_cast<float>(p_.noise_threshold)) return;
+
+  // local maxima over 3x3 that pass the threshold
+  candidates_.clear();
+  for (int y = border; y < h - border; ++y) {
+    const float* a = eig_.ptr<float>(y - 1);
+    const float* b = eig_.ptr<float>(y);
+    const float* c = eig_.ptr<float>(y + 1);
+    for (int x = border; x < w - border; ++x) {
+      const float v = b[x];
+      if (v < thr) continue;
+      // strict on one side, non-strict on the other, so plateaus keep exactly one point
+      if (v >= a[x - 1] && v >= a[x] && v >= a[x + 1] && v >= b[x - 1] && v > b[x + 1] &&
+          v > c[x - 1] && v > c[x] && v > c[x + 1])
+        candidates_.push_back({v, y * w + x});
+    }
+  }
+  std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& l, const Candidate& r) {
+    return l.value != r.value ? l.value > r.value : l.index < r.index;
+  });
+
+  const int limit = max_new < 0 ? p_.max_corners : std::min(max_new, p_.max_corners);
+  const float md = static_cast<float>(p_.min_distance_px);
+  if (md < 1.f) {
+    for (const Candidate& c : candidates_) {
+      if (static_cast<int>(out.corners.size()) >= limit) break;
+      out.corners.emplace_back(static_cast<float>(c.index % w), static_cast<float>(c.index / w));
+      out.strength.push_back(c.value);
+    }
+    return;
+  }
+  // greedy spacing with a grid of cells of side md: a cell holds at most 4 points md apart
+  constexpr int kCellCap = 4;
+  const int gw = static_cast<int>(std::ceil(static_cast<float>(w) / md));
+  const int gh = static_cast<int>(std::ceil(static_cast<float>(h) / md));
+  grid_count_.assign(static_cast<size_t>(gw) * gh, 0);
+  grid_points_.resize(static_cast<size_t>(gw) * gh * kCellCap);
+  const float md2 = md * md;
+  auto is_free = [&](cv::Point2f p) {
+    const int cx = static_cast<int>(p.x / md), cy = static_cast<int>(p.y / md);
+    for (int yy = std::max(cy - 1, 0); yy <= std::min(cy + 1, gh - 1); ++yy)
+      for (int xx = std::max(cx - 1, 0); xx <= std::min(cx + 1, gw - 1); ++xx) {
+        const int cell = yy * gw + xx;
+        for (int i = 0; i < grid_count_[cell]; ++i) {
+          const cv::Point2f d = grid_points_[cell * kCellCap + i] - p;
+          if (d.x * d.x + d.y * d.y < md2) return false;
+        }
+      }
+    return true;
+  };
+  auto insert = [&](cv::Point2f p) {
+    const int cx = std::clamp(static_cast<int>(p.x / md), 0, gw - 1);
+    const int cy = std::clamp(static_cast<int>(p.y / md), 0, gh - 1);
+    const int cell = cy * gw + cx;
+    if (grid_count_[cell] < kCellCap) grid_points_[cell * kCellCap + grid_count_[cell]++] = p;
+  };
+  for (const cv::Point2f& p : keep_away)
+    if (p.x >= 0.f && p.y >= 0.f && p.x < static_cast<float>(w) && p.y < static_cast<float>(h))
+      insert(p);
+  for (const Candidate& c : candidates_) {
+    if (static_cast<int>(out.corners.size()) >= limit) break;
+    const cv::Point2f p(static_cast<float>(c.index % w), static_cast<float>(c.index / w));
+    if (!is_free(p)) continue;
+    insert(p);
+    out.corners.push_back(p);
+    out.strength.push_back(c.value);
+  }
+}
+
+}  // namespace roverloop::nav

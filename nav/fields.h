@@ -1,0 +1,70 @@
+// One field list per parameter struct. It serves the scenario loader, the `--set` overrides,
+// `--dump-config` and validation, so a parameter is declared once: name, range, unit, doc.
+//
+// Each parameter struct `P` comes with a free function
+//   template <class V> void visit_fields(P& p, V& v);
+// that calls `v.field(FieldSpec{...}, p.member)` for each scalar member and
+// `v.group("name", p.sub)` for each nested struct. Visitors live with their users (the YAML
+// loader is in sim/); this header depends on nothing.
+#pragma once
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+
+namespace roverloop::nav {
+
+struct FieldSpec {
+  const char* name;
+  double min;  // inclusive range; for bool fields ignored
+  double max;
+  const char* unit;  // "" when dimensionless
+  const char* doc;
+};
+
+// Checks every field against its range; throws std::invalid_argument naming the dotted path,
+// the value and the rule. `prefix` is the dotted path of `p` (e.g. "nav.corners").
+class RangeChecker {
+ public:
+  explicit RangeChecker(std::string prefix) : prefix_(std::move(prefix)) {}
+
+  template <class T>
+  void field(const FieldSpec& s, const T& value) {
+    if constexpr (std::is_same_v<T, bool>) {
+      return;
+    } else {
+      const double v = static_cast<double>(value);
+      if (!std::isfinite(v) || v < s.min || v > s.max) {
+        std::ostringstream os;
+        os << path(s.name) << " = " << v << " is out of range: allowed " << s.min << " .. "
+           << s.max;
+        if (*s.unit) os << " " << s.unit;
+        throw std::invalid_argument(os.str());
+      }
+    }
+  }
+
+  template <class S>
+  void group(const char* name, S& sub) {
+    RangeChecker inner(path(name));
+    visit_fields(sub, inner);
+  }
+
+ private:
+  std::string path(const char* name) const {
+    return prefix_.empty() ? std::string(name) : prefix_ + "." + name;
+  }
+  std::string prefix_;
+};
+
+// Validates `p` (a copy is visited, so const objects work).
+template <class P>
+void check_ranges(const P& p, const std::string& prefix) {
+  P copy = p;
+  RangeChecker checker(prefix);
+  visit_fields(copy, checker);
+}
+
+}  // namespace roverloop::nav

@@ -1,0 +1,186 @@
+#include "nav/navigator.h"
+
+#include <algorithm>
+#include <chrono>
+
+namespace roverloop::nav {
+
+void check(const NavParams& p, const std::string& prefix) {
+  check_ranges(p, prefix);
+  check(p.corners, prefix + ".corners");
+  check(p.lk, prefix + ".lk");
+  if (p.avoid.roi_top >= p.avoid.roi_bottom)
+    throw std::invalid_argument(prefix + ".avoid.roi_top must be smaller than roi_bottom");
+}
+
+static NavParams checked(const NavParams& p) {
+  check(p);
+  return p;
+}
+
+Navigator::Navigator(const NavParams& params)
+    : p_(checked(params)),
+      detector_(p_.corners),
+      clusterer_(p_.clusters),
+      lk_(p_.lk),
+      foe_(p_.foe),
+      avoid_(p_.avoid),
+      tracking_(p_.target),
+      rng_(static_cast<uint64_t>(p_.seed)) {
+  // every per-frame buffer at its largest size now, so that a frame allocates nothing
+  const size_t n = static_cast<size_t>(p_.corners.max_corners) + 1;
+  for (auto* v : {&features_, &from_, &to_, &positions_, &d_.corners}) v->reserve(n);
+  status_.reserve(n);
+  error_.reserve(n);
+  d_.flow.reserve(n);
+  d_.flow_ttc.reserve(n);
+  d_.flow_cluster.reserve(n);
+  const size_t k = static_cast<size_t>(p_.clusters.clusters);
+  views_.reserve(k);
+  cttc_.reserve(k);
+  d_.clusters.reserve(k);
+  clusterer_.reserve(n, k, cl_);
+  detector_.reserve(n, detected_);
+  foe_.reserve(n);
+}
+
+void Navigator::set_target(cv::Point2f pixel) { pending_target_ = pixel; }
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double us_since(Clock::time_point& t0) {
+  const auto t1 = Clock::now();
+  const double us = std::chrono::duration<double, std::micro>(t1 - t0).count();
+  t0 = t1;
+  return us;
+}
+}  // namespace
+
+const Decision& Navigator::step(const Frame& frame) {
+  CV_Assert(!frame.gray.empty() && frame.gray.type() == CV_8UC1);
+  const auto start = Clock::now();
+  auto t0 = start;
+  Decision& d = d_;
+  d.frame = frame_++;
+  d.t_s = frame.t_s;
+  d.flow.clear();
+  d.flow_ttc.clear();
+  d.flow_cluster.clear();
+  d.clusters.clear();
+  d.new_corners = 0;
+  d.avoid.trigger = -1;
+  d.times = StageTimes{};
+  const cv::Size size = frame.gray.size();
+  if (have_prev_ && prev_pyr_.size(0) != size) {  // a new size: start again
+    have_prev_ = false;
+    features_.clear();
+  }
+  d.dt_s = have_prev_ ? frame.t_s - prev_t_ : 0.0;
+
+  cur_pyr_.build(frame.gray, p_.lk.max_level);
+  d.times.pyramid_us = us_since(t0);
+
+  // track the features and the target from the previous frame
+  TargetState& tg = d.target;
+  from_.assign(features_.begin(), features_.end());
+  const bool track_target = tg.designated && tg.tracked && !tg.reached && have_prev_;
+  if (track_target) from_.push_back(tg.position);
+  if (have_prev_ && !from_.empty()) {
+    lk_.track(prev_pyr_, cur_pyr_, from_, to_, status_, error_);
+    for (size_t i = 0; i < features_.size(); ++i)
+      if (status_[i] == TrackStatus::kOk) d.flow.push_back({from_[i], to_[i]});
+    if (track_target) {
+      tg.previous = tg.position;
+      tg.tracked = status_.back() == TrackStatus::kOk;
+      if (tg.tracked) tg.position = to_.back();
+    }
+  }
+  d.times.track_us = us_since(t0);
+
+  foe_.estimate(d.flow, d.foe);
+  d.times.foe_us = us_since(t0);
+  feature_ttc(d.flow, d.foe, d.dt_s, p_.ttc, d.flow_ttc);
+  d.times.ttc_us = us_since(t0);
+
+  // entities: k-means on the tracked positions (on the first frame, nothing is tracked yet)
+  positions_.clear();
+  for (const FlowVector& f : d.flow) positions_.push_back(f.to);
+  clusterer_.cluster(positions_, rng_, cl_);
+  d.flow_cluster.assign(cl_.labels.begin(), cl_.labels.end());
+  cluster_ttc(d.flow_ttc, cl_.labels, static_cast<int>(cl_.centroids.size()), p_.ttc, cttc_);
+  const bool foe_ref = p_.avoid.side_from_foe && d.foe.ok && d.foe.foe.x >= 0 &&
+                       d.foe.foe.x < static_cast<float>(size.width);
+  const double ref_x = foe_ref ? d.foe.foe.x : 0.5 * (size.width - 1);
+  views_.assign(cl_.centroids.size(), ClusterView{});
+  for (size_t c = 0; c < cl_.centroids.size(); ++c) {
+    views_[c].centroid = cl_.centroids[c];
+    views_[c].members = cl_.members[c];
+    views_[c].ttc = cttc_[c];
+  }
+  for (size_t i = 0; i < positions_.size(); ++i) {
+    ClusterView& v = views_[cl_.labels[i]];
+    (positions_[i].x < ref_x ? v.left : v.right)++;
+  }
+  d.times.cluster_us = us_since(t0);
+
+  // behaviours and the arbiter: avoidance first, then tracking, then cruise
+  avoid_.update(views_, size.height, d.avoid);
+  if (pending_target_) {
+    tg = TargetState{};
+    tg.designated = tg.tracked = true;
+    tg.position = tg.previous = *pending_target_;
+    pending_target_.reset();
+  } else {
+    const double target_ref = d.foe.ok ? d.foe.foe.x : 0.5 * (size.width - 1);
+    tracking_.update(d.flow, d.foe, target_ref, d.dt_s, size, tg);
+  }
+  if (tg.designated && tg.reached) {
+    d.behaviour = Behaviour::kStop;
+    d.command = tracking_.command(tg);
+    d.reason = "target reached";
+  } else if (d.avoid.active) {
+    d.behaviour = Behaviour::kAvoid;
+    d.command = avoid_.command(d.avoid);
+    d.reason = d.avoid.trigger >= 0 ? "cluster under the TTC threshold" : "holding the turn";
+  } else if (tg.designated && tg.lost) {
+    d.behaviour = Behaviour::kStop;
+    d.command = {};
+    d.reason = "target lost";
+  } else if (tg.designated) {
+    d.behaviour = Behaviour::kTrack;
+    d.command = tracking_.command(tg);
+    d.reason = "tracking the target";
+  } else {
+    d.behaviour = Behaviour::kCruise;
+    d.command = {p_.cruise_forward, 0.0};
+    d.reason = !have_prev_ ? "first frame" : d.foe.ok ? "no obstacle" : "no FOE this frame";
+  }
+  d.clusters.resize(views_.size());
+  for (size_t c = 0; c < views_.size(); ++c)
+    d.clusters[c] = {views_[c].centroid, views_[c].members, views_[c].left, views_[c].right,
+                     views_[c].ttc, static_cast<int>(c) == d.avoid.trigger};
+  d.times.decide_us = us_since(t0);
+
+  // keep the tracked features; top up with new corners when too few remain
+  features_.clear();
+  for (const FlowVector& f : d.flow) features_.push_back(f.to);
+  redetect(frame.gray);
+  d.corners.assign(features_.begin(), features_.end());
+  d.times.detect_us = us_since(t0);
+
+  std::swap(prev_pyr_, cur_pyr_);
+  have_prev_ = true;
+  prev_t_ = frame.t_s;
+  d.times.total_us = std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+  return d;
+}
+
+void Navigator::redetect(const cv::Mat& gray) {
+  const int max = p_.corners.max_corners;
+  if (static_cast<double>(features_.size()) >= p_.redetect_fraction * max) return;
+  detector_.detect(gray, detected_, features_, max - static_cast<int>(features_.size()));
+  d_.new_corners = static_cast<int>(detected_.corners.size());
+  features_.insert(features_.end(), detected_.corners.begin(), detected_.corners.end());
+}
+
+}  // namespace roverloop::nav

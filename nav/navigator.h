@@ -1,0 +1,140 @@
+// The navigator: one step per grayscale frame, the paper's pipeline in a fixed order
+// (Fig. 1): track features (pyramidal LK) -> FOE -> TTC -> cluster (k-means) -> behaviours ->
+// arbiter, then top the feature set up with Shi–Tomasi corners when too few remain.
+// It knows nothing of where frames come from: rendered, a video file or a folder of images.
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "nav/behaviours.h"
+#include "nav/clusterer.h"
+#include "nav/corner_detector.h"
+#include "nav/fields.h"
+#include "nav/foe.h"
+#include "nav/pyramid_lk.h"
+#include "nav/ttc.h"
+
+namespace roverloop::nav {
+
+struct NavParams {
+  CornerParams corners;
+  ClusterParams clusters;
+  LkParams lk;
+  FoeParams foe;
+  TtcParams ttc;
+  AvoidParams avoid;
+  TargetParams target;
+  double cruise_forward = 1.0;     // forward command when no behaviour is active
+  double redetect_fraction = 0.7;  // top up with new corners when fewer than this fraction of
+                                   // corners.max_corners are still tracked
+  int seed = 0;                    // seeds the navigator's own generator (k-means start)
+};
+
+template <class V>
+void visit_fields(NavParams& p, V& v) {
+  v.group("corners", p.corners);
+  v.group("clusters", p.clusters);
+  v.group("lk", p.lk);
+  v.group("foe", p.foe);
+  v.group("ttc", p.ttc);
+  v.group("avoid", p.avoid);
+  v.group("target", p.target);
+  v.field({"cruise_forward", 0, 1, "", "forward command when cruising"}, p.cruise_forward);
+  v.field({"redetect_fraction", 0, 1, "", "re-detect corners below this fraction tracked"},
+          p.redetect_fraction);
+  v.field({"seed", 0, 2147483647, "", "seed of the navigator's generator"}, p.seed);
+}
+
+// Throws std::invalid_argument naming the first bad field.
+void check(const NavParams& p, const std::string& prefix = "nav");
+
+// One frame as a camera delivers it. No ground truth travels with it.
+struct Frame {
+  cv::Mat gray;  // CV_8UC1
+  double t_s = 0.0;
+  // Reserved: a gyro reading to de-rotate the flow. Accepted and recorded, not used yet.
+  std::optional<double> yaw_rate_radps;
+};
+
+struct ClusterInfo {
+  cv::Point2f centroid;
+  int members = 0;
+  int left = 0, right = 0;  // members left / right of the side reference
+  ClusterTtc ttc;
+  bool threat = false;  // this cluster triggered avoidance this frame
+};
+
+// Wall-clock time of each stage of the last step, microseconds. Not part of the deterministic
+// perception output.
+struct StageTimes {
+  double pyramid_us = 0, track_us = 0, foe_us = 0, ttc_us = 0, cluster_us = 0, decide_us = 0,
+         detect_us = 0, total_us = 0;
+};
+
+struct Decision {
+  int64_t frame = -1;
+  double t_s = 0.0;
+  double dt_s = 0.0;  // interval from the previous frame; 0 on the first
+  Behaviour behaviour = Behaviour::kCruise;
+  Command command;
+  const char* reason = "";  // why this behaviour, in words
+  std::vector<cv::Point2f> corners;  // the feature set after this frame's top-up
+  int new_corners = 0;               // corners detected this frame
+  std::vector<FlowVector> flow;      // features tracked from the previous frame
+  std::vector<FeatureTtc> flow_ttc;  // per flow vector
+  std::vector<int> flow_cluster;     // per flow vector
+  std::vector<ClusterInfo> clusters;
+  FoeResult foe;
+  AvoidState avoid;
+  TargetState target;
+  StageTimes times;
+};
+
+class Navigator {
+ public:
+  explicit Navigator(const NavParams& params);
+
+  // Designates a target at a pixel of the next frame stepped (an operator's click).
+  void set_target(cv::Point2f pixel);
+
+  // Processes one frame. Frames must keep one size; a new size restarts tracking.
+  const Decision& step(const Frame& frame);
+
+  const Decision& last() const { return d_; }
+  const NavParams& params() const { return p_; }
+
+ private:
+  void redetect(const cv::Mat& gray);
+
+  NavParams p_;
+  CornerDetector detector_;
+  Clusterer clusterer_;
+  PyramidLk lk_;
+  FoeEstimator foe_;
+  ObstacleAvoidance avoid_;
+  TargetTracking tracking_;
+  std::mt19937_64 rng_;
+
+  Pyramid prev_pyr_, cur_pyr_;
+  bool have_prev_ = false;
+  double prev_t_ = 0.0;
+  int64_t frame_ = 0;
+  std::optional<cv::Point2f> pending_target_;
+
+  std::vector<cv::Point2f> features_;  // positions in the previous frame
+  // scratch, reused every frame
+  std::vector<cv::Point2f> from_, to_, positions_;
+  std::vector<TrackStatus> status_;
+  std::vector<float> error_;
+  std::vector<ClusterView> views_;
+  CornerResult detected_;
+  ClusterResult cl_;
+  std::vector<ClusterTtc> cttc_;
+  Decision d_;
+};
+
+}  // namespace roverloop::nav

@@ -1,0 +1,50 @@
+// Time-to-contact (the paper's eq. 5–7): a feature's distance from the FOE over the length of
+// its flow vector, in frames; times the frame interval, in seconds. With the start point of the
+// vector (eq. 6) this is the TTC at the current frame, Z_t / T_z for a static point.
+// Unreliable near the FOE, where both terms go to zero, so such features get none.
+#pragma once
+
+#include <vector>
+
+#include "nav/fields.h"
+#include "nav/foe.h"
+
+namespace roverloop::nav {
+
+struct TtcParams {
+  double min_foe_distance_px = 8.0;  // features nearer the FOE get no TTC (DOMAIN.md section 6)
+  int min_cluster_features = 3;      // a cluster's TTC needs this many features with a TTC
+  double max_ttc_s = 1000.0;         // larger values are clamped (a feature at infinity)
+};
+
+template <class V>
+void visit_fields(TtcParams& p, V& v) {
+  v.field({"min_foe_distance_px", 0, 1000, "px", "no TTC for features nearer the FOE"},
+          p.min_foe_distance_px);
+  v.field({"min_cluster_features", 1, 1000, "", "features with a TTC a cluster needs"},
+          p.min_cluster_features);
+  v.field({"max_ttc_s", 1, 1e9, "s", "clamp for large TTCs"}, p.max_ttc_s);
+}
+
+struct FeatureTtc {
+  float frames = 0.f;
+  float seconds = 0.f;
+  bool ok = false;
+};
+
+struct ClusterTtc {
+  float mean_s = 0.f;       // mean TTC of the features with one, seconds (the paper's average)
+  float mean_frames = 0.f;
+  int count = 0;            // features with a TTC
+  bool ok = false;          // count >= min_cluster_features
+};
+
+// TTC of every flow vector. dt_s <= 0 (no frame interval) or a failed FOE give none.
+void feature_ttc(const std::vector<FlowVector>& flow, const FoeResult& foe, double dt_s,
+                 const TtcParams& p, std::vector<FeatureTtc>& out);
+
+// Mean TTC per cluster; `labels` gives each flow vector's cluster in [0, clusters).
+void cluster_ttc(const std::vector<FeatureTtc>& ttc, const std::vector<int>& labels, int clusters,
+                 const TtcParams& p, std::vector<ClusterTtc>& out);
+
+}  // namespace roverloop::nav

@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# roverloop_test(NAME SOURCES... LIBS ...): one GoogleTest binary, registered with CTest.
+function(roverloop_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE ROVERLOOP_BINARY="$<TARGET_FILE:roverloop>"
+                                             ROVERLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  roverloop_options(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "DISPLAY=")
+endfunction()
+
+roverloop_test(nav_stages_test SOURCES nav/corner_detector_test.cc nav/clusterer_test.cc
+               nav/pyramid_lk_test.cc nav/foe_test.cc LIBS roverloop::io)
+roverloop_test(navigator_test SOURCES nav/navigator_test.cc LIBS roverloop::io)
+roverloop_test(replay_cli_test SOURCES tools/replay_cli_test.cc LIBS roverloop::io)
+add_dependencies(replay_cli_test roverloop)
+
+if(ROVERLOOP_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_nav bench/bench_nav.cc)
+  target_link_libraries(bench_nav PRIVATE roverloop::io benchmark::benchmark)
+  set_target_properties(bench_nav PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  roverloop_options(bench_nav)
+endif()

@@ -1,0 +1,216 @@
+#include "nav/navigator.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include <opencv2/imgproc.hpp>
+
+#include "tools/perception_log.h"
+#include "tools/synthetic.h"
+
+// count every allocation of this test binary, to prove a warm navigator allocates nothing
+// (malloc/free behind new/delete: GCC cannot see that they pair, hence the pragma)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace roverloop::nav {
+namespace {
+
+std::vector<cv::Mat> render(const synth::SceneRenderer& r, int n) {
+  std::vector<cv::Mat> f;
+  for (int i = 0; i < n; ++i) f.push_back(r.render(i));
+  return f;
+}
+
+synth::Scene looming(double z_m, double vz_m_per_frame) {
+  synth::Scene s;
+  s.velocity_m_per_frame = {0, 0, vz_m_per_frame};
+  s.planes.push_back({z_m, {}, 120.0, 4});
+  return s;
+}
+
+bool finite(const Decision& d) {
+  return std::isfinite(d.command.forward) && std::isfinite(d.command.turn) &&
+         d.command.forward >= 0 && d.command.forward <= 1 && std::fabs(d.command.turn) <= 1;
+}
+
+TEST(Navigator, LoomingPlaneTtcWithinTenPercent) {
+  const synth::Scene s = looming(3.0, 0.05);
+  const synth::SceneRenderer r(s);
+  NavParams p;
+  p.avoid.ttc_threshold_s = 0.0;  // only measure
+  Navigator nav(p);
+  int checked = 0;
+  for (int i = 0; i < 30; ++i) {
+    const Decision& d = nav.step({r.render(i), i / s.fps, std::nullopt});
+    if (i < 2) continue;
+    // median feature TTC against Z / Vz
+    std::vector<float> t;
+    for (const FeatureTtc& f : d.flow_ttc)
+      if (f.ok) t.push_back(f.seconds);
+    ASSERT_GT(t.size(), 50u) << i;
+    std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
+    EXPECT_NEAR(t[t.size() / 2], r.ttc_s(0, i), 0.1 * r.ttc_s(0, i)) << "frame " << i;
+    for (const ClusterInfo& c : d.clusters)
+      if (c.ttc.ok) {
+        EXPECT_NEAR(c.ttc.mean_s, r.ttc_s(0, i), 0.1 * r.ttc_s(0, i)) << i;
+      }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 28);
+}
+
+int first_avoid_turn(int side, int* first_frame) {
+  const synth::SceneRenderer r(synth::rock_on_left_scene(side));
+  Navigator nav(NavParams{});
+  for (int i = 0; i < 45; ++i) {
+    const Decision& d = nav.step({r.render(i), i / 7.0, std::nullopt});
+    EXPECT_TRUE(finite(d));
+    if (d.behaviour == Behaviour::kAvoid) {
+      *first_frame = i;
+      // the triggering cluster is the rock: its TTC is under the threshold, and so is the truth
+      EXPECT_GE(d.avoid.trigger, 0);
+      EXPECT_LT(r.ttc_s(1, i), NavParams{}.avoid.ttc_threshold_s * 1.3);
+      return d.command.turn > 0 ? 1 : d.command.turn < 0 ? -1 : 0;
+    }
+  }
+  return 0;
+}
+
+TEST(Navigator, ObstacleOnTheLeftTurnsRight) {
+  int frame = -1;
+  EXPECT_EQ(first_avoid_turn(-1, &frame), -1);
+  EXPECT_GT(frame, 10);  // not while the rock is still far
+}
+
+TEST(Navigator, ObstacleOnTheRightTurnsLeft) {
+  int frame = -1;
+  EXPECT_EQ(first_avoid_turn(+1, &frame), +1);
+  EXPECT_GT(frame, 10);
+}
+
+TEST(Navigator, TracksATargetAndStopsWhenItIsNear) {
+  const synth::Scene s = looming(3.0, 0.05);
+  const synth::SceneRenderer r(s);
+  NavParams p;
+  p.avoid.ttc_threshold_s = 0.0;  // tracking alone
+  Navigator nav(p);
+  const cv::Point2d p0(205, 150);
+  nav.set_target(cv::Point2f(p0));
+  int stop_frame = -1;
+  for (int i = 0; i < 60; ++i) {
+    const Decision& d = nav.step({r.render(i), i / s.fps, std::nullopt});
+    ASSERT_TRUE(d.target.designated);
+    ASSERT_FALSE(d.target.lost) << i;
+    // the target's true image position expands away from the principal point
+    const double z = s.planes[0].z_m - s.velocity_m_per_frame.z * i;
+    const cv::Point2d truth = s.c + (p0 - s.c) * (s.planes[0].z_m / z);
+    EXPECT_LT(cv::norm(cv::Point2d(d.target.position) - truth), 1.0) << i;
+    if (i > 0 && d.behaviour != Behaviour::kStop) {
+      EXPECT_EQ(d.behaviour, Behaviour::kTrack);
+      // offset 29.5 px from the FOE, outside the 20 px window: turn right towards it
+      EXPECT_LT(d.command.turn, 0.0) << i;
+    }
+    if (d.behaviour == Behaviour::kStop) {
+      stop_frame = i;
+      EXPECT_TRUE(d.target.reached);
+      EXPECT_EQ(d.command.forward, 0.0);
+      break;
+    }
+  }
+  // true TTC crosses the 3 s threshold at frame 39; confirmation takes 2 frames
+  ASSERT_GT(stop_frame, 0);
+  EXPECT_NEAR(r.ttc_s(0, stop_frame), p.target.stop_ttc_s, 0.5);
+}
+
+TEST(Navigator, TargetLeavingTheImageIsLost) {
+  synth::Scene s = looming(3.0, 0.05);
+  s.velocity_m_per_frame = {0.04, 0, 0.01};  // sideways: the target slides out on the left
+  const synth::SceneRenderer r(s);
+  Navigator nav(NavParams{});
+  nav.set_target({30, 140});
+  bool lost = false;
+  for (int i = 0; i < 20 && !lost; ++i) {
+    const Decision& d = nav.step({r.render(i), i / s.fps, std::nullopt});
+    lost = d.target.lost;
+    if (lost) {
+      EXPECT_EQ(d.behaviour, Behaviour::kStop);
+      EXPECT_STREQ(d.reason, "target lost");
+    }
+  }
+  EXPECT_TRUE(lost);
+}
+
+TEST(Navigator, DegenerateFramesGiveADecisionWithAReason) {
+  Navigator nav(NavParams{});
+  cv::Mat dot(280, 352, CV_8U, cv::Scalar(0));
+  cv::circle(dot, {100, 100}, 2, cv::Scalar(255), cv::FILLED);
+  const cv::Mat tex = synth::texture({352, 280}, 8);
+  const std::vector<cv::Mat> frames = {
+      cv::Mat(280, 352, CV_8U, cv::Scalar(0)),   cv::Mat(280, 352, CV_8U, cv::Scalar(0)),
+      cv::Mat(280, 352, CV_8U, cv::Scalar(90)),  cv::Mat(280, 352, CV_8U, cv::Scalar(90)),
+      dot, dot, tex, tex, tex,  // no motion
+      cv::Mat(100, 120, CV_8U, cv::Scalar(7))};  // another size
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const Decision& d = nav.step({frames[i], 0.1 * i, std::nullopt});
+    EXPECT_TRUE(finite(d)) << i;
+    EXPECT_GT(std::strlen(d.reason), 0u) << i;
+    EXPECT_EQ(d.behaviour, Behaviour::kCruise) << i;
+    EXPECT_FALSE(d.foe.ok) << i;
+    for (const ClusterInfo& c : d.clusters) EXPECT_FALSE(c.ttc.ok);
+  }
+  // a repeated timestamp gives no TTC in seconds rather than a division by zero
+  const Decision& d = nav.step({cv::Mat(100, 120, CV_8U, cv::Scalar(7)), 0.9, std::nullopt});
+  EXPECT_TRUE(finite(d));
+}
+
+TEST(Navigator, SameInputGivesIdenticalPerception) {
+  const synth::SceneRenderer r(synth::rock_on_left_scene(-1));
+  const auto frames = render(r, 30);
+  std::string a, b;
+  for (std::string* out : {&a, &b}) {
+    Navigator nav(NavParams{});
+    for (size_t i = 0; i < frames.size(); ++i)
+      *out += perception_json(nav.step({frames[i], i / 7.0, std::nullopt})).dump() + "\n";
+  }
+  EXPECT_EQ(a, b);
+  EXPECT_GT(a.size(), 10000u);
+}
+
+TEST(Navigator, AWarmNavigatorAllocatesNothing) {
+  const synth::SceneRenderer r(synth::rock_on_left_scene(-1));
+  const auto frames = render(r, 30);
+  Navigator nav(NavParams{});
+  nav.set_target({200, 140});
+  for (int i = 0; i < 3; ++i) nav.step({frames[i], i / 7.0, std::nullopt});
+  const long before = g_allocations.load();
+  for (int i = 3; i < 30; ++i) nav.step({frames[i], i / 7.0, std::nullopt});
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+TEST(Navigator, RejectsBadParametersByName) {
+  NavParams p;
+  p.lk.window_px = 12;
+  EXPECT_THROW(Navigator{p}, std::invalid_argument);
+  p = NavParams{};
+  p.avoid.roi_top = 0.9;
+  p.avoid.roi_bottom = 0.5;
+  EXPECT_THROW(Navigator{p}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace roverloop::nav

@@ -1,0 +1,145 @@
+// End-to-end tests of `roverloop replay`: outputs on good input, one clear error on bad input.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sys/wait.h>
+
+#include "tools/synthetic.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+CliRun run(const std::string& args) {
+  CliRun r;
+  const std::string cmd = std::string(ROVERLOOP_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::path(testing::TempDir()) / ("roverloop_replay_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::vector<nlohmann::json> read_jsonl(const fs::path& p) {
+  std::vector<nlohmann::json> v;
+  std::ifstream in(p);
+  for (std::string line; std::getline(in, line);) v.push_back(nlohmann::json::parse(line));
+  return v;
+}
+
+fs::path write_sequence(const std::string& name, int frames) {
+  const fs::path d = fresh_dir(name);
+  roverloop::synth::Scene s;
+  s.planes.push_back({3.0, {}, 120.0, 4});
+  const roverloop::synth::SceneRenderer r(s);
+  for (int i = 0; i < frames; ++i) {
+    char f[32];
+    std::snprintf(f, sizeof f, "img_%03d.png", i);
+    cv::imwrite((d / f).string(), r.render(i));
+  }
+  return d;
+}
+
+TEST(ReplayCli, HelpListsTheSubcommandsAndDefaults) {
+  const CliRun top = run("--help");
+  EXPECT_EQ(top.status, 0);
+  EXPECT_NE(top.output.find("replay"), std::string::npos);
+  const CliRun sub = run("replay --help");
+  EXPECT_EQ(sub.status, 0);
+  EXPECT_NE(sub.output.find("--fps FLOAT=7"), std::string::npos) << sub.output;
+}
+
+TEST(ReplayCli, SyntheticSequenceWritesLogVideoAndSummary) {
+  const fs::path out = fresh_dir("synthetic");
+  const CliRun r = run("replay --out " + out.string() + " --frames-png");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("avoidance manoeuvres: "), std::string::npos) << r.output;
+  const auto log = read_jsonl(out / "perception.jsonl");
+  ASSERT_EQ(log.size(), 40u);
+  for (const char* key : {"frame", "t_s", "corners", "flow", "clusters", "foe", "decision"})
+    EXPECT_TRUE(log[5].contains(key)) << key;
+  EXPECT_TRUE(log[5]["foe"].contains("residual"));
+  EXPECT_EQ(log[5]["flow"][0].size(), 4u);
+  EXPECT_EQ(log.back()["decision"]["behaviour"], "avoid");
+  EXPECT_GT(fs::file_size(out / "overlay.mp4"), 10000u);
+  EXPECT_TRUE(fs::exists(out / "overlay" / "000039.png"));
+}
+
+TEST(ReplayCli, FolderOfImagesWithATarget) {
+  const fs::path seq = write_sequence("folder_in", 8);
+  const fs::path out = fresh_dir("folder_out");
+  const CliRun r = run("replay " + seq.string() + " --target 200,150 --fps 10 --no-video --out " +
+                    out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto log = read_jsonl(out / "perception.jsonl");
+  ASSERT_EQ(log.size(), 8u);
+  EXPECT_DOUBLE_EQ(log[3]["t_s"].get<double>(), 0.3);
+  EXPECT_TRUE(log[7]["target"]["tracked"].get<bool>());
+  EXPECT_EQ(log[7]["decision"]["behaviour"], "track");
+  EXPECT_FALSE(fs::exists(out / "overlay.mp4"));
+}
+
+TEST(ReplayCli, TwoImages) {
+  const fs::path seq = write_sequence("two_in", 2);
+  const fs::path out = fresh_dir("two_out");
+  const CliRun r = run("replay " + (seq / "img_000.png").string() + " " +
+                    (seq / "img_001.png").string() + " --no-video --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto log = read_jsonl(out / "perception.jsonl");
+  ASSERT_EQ(log.size(), 2u);
+  EXPECT_GT(log[1]["flow"].size(), 50u);
+}
+
+void expect_error(const std::string& args, const std::string& needle) {
+  const CliRun r = run(args);
+  EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+  EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(needle), std::string::npos) << "wanted '" << needle << "' in:\n" << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one line:\n" << r.output;
+}
+
+TEST(ReplayCli, BadInputGetsOneClearMessage) {
+  const fs::path out = fresh_dir("errors_out");
+  const std::string o = " --out " + out.string();
+  expect_error("replay /nonexistent/clip.mp4" + o, "/nonexistent/clip.mp4: no such file");
+
+  const fs::path bad = fresh_dir("errors_in");
+  std::ofstream(bad / "clip.mp4") << "this is not a video";
+  expect_error("replay " + (bad / "clip.mp4").string() + o, "cannot open this video");
+
+  const fs::path empty = fresh_dir("errors_empty");
+  expect_error("replay " + empty.string() + o, "holds no images");
+
+  const fs::path mixed = write_sequence("errors_mixed", 3);
+  cv::imwrite((mixed / "img_999.png").string(), cv::Mat(50, 60, CV_8U, cv::Scalar(3)));
+  expect_error("replay " + mixed.string() + " --no-video" + o, "must have one size");
+
+  const fs::path seq = write_sequence("errors_seq", 2);
+  expect_error("replay " + seq.string() + " --target 400,10" + o, "outside the 352x280 image");
+  expect_error("replay " + (seq / "img_000.png").string() + o, "one image is not a sequence");
+  std::ofstream(bad / "junk.png") << "not a png";
+  expect_error("replay " + (bad / "junk.png").string() + " " + (seq / "img_000.png").string() + o,
+               "cannot read this image");
+  expect_error("replay " + seq.string() + " --fps 0" + o, "--fps must be greater than 0");
+}
+
+}  // namespace

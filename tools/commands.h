@@ -1,0 +1,11 @@
+// The subcommands of the `roverloop` binary. Each registers itself on the app; its callback
+// stores the process exit status in `exit_code`.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace roverloop {
+
+void add_replay_command(CLI::App& app, int& exit_code);
+
+}  // namespace roverloop

@@ -1,0 +1,27 @@
+// roverloop: a closed-loop simulator of a tracked planetary rover with the vision navigator of
+// Makhoul, Gao and Shala embedded. A thin main: the subcommands live in *_cmd.cc.
+#include <cstdio>
+#include <exception>
+
+#include "tools/commands.h"
+#include "tools/input_error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"roverloop: a tracked Mars rover, its vision navigator and the loop between them"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "roverloop " ROVERLOOP_VERSION);
+  int exit_code = 0;
+  roverloop::add_replay_command(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const roverloop::InputError& e) {
+    std::fprintf(stderr, "roverloop: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "roverloop: internal error: %s\n", e.what());
+    return 1;
+  }
+  return exit_code;
+}
