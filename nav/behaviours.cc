@@ -30,8 +30,8 @@ void ObstacleAvoidance::update(const std::vector<ClusterView>& clusters, int hei
     const ClusterView& c = clusters[i];
     const double row = c.centroid.y / std::max(height, 1);
     if (!c.ttc.ok || row < p_.roi_top || row > p_.roi_bottom) continue;
-    if (c.ttc.mean_s < best) {
-      best = c.ttc.mean_s;
+    if (c.ttc.value_s < best) {
+      best = c.ttc.value_s;
       s.trigger = static_cast<int>(i);
     }
   }
@@ -42,7 +42,7 @@ void ObstacleAvoidance::update(const std::vector<ClusterView>& clusters, int hei
     if (!s.active) s.direction = dir;
     s.active = true;
     s.hold_left = p_.hold_frames;
-    s.trigger_ttc_s = c.ttc.mean_s;
+    s.trigger_ttc_s = c.ttc.value_s;
   } else if (s.active) {
     if (s.hold_left > 0) {
       --s.hold_left;

@@ -37,6 +37,7 @@ Navigator::Navigator(const NavParams& params)
   d_.flow_cluster.reserve(n);
   const size_t k = static_cast<size_t>(p_.clusters.clusters);
   views_.reserve(k);
+  ttc_scratch_.reserve(n);
   cttc_.reserve(k);
   d_.clusters.reserve(k);
   clusterer_.reserve(n, k, cl_);
@@ -107,7 +108,8 @@ const Decision& Navigator::step(const Frame& frame) {
   for (const FlowVector& f : d.flow) positions_.push_back(f.to);
   clusterer_.cluster(positions_, rng_, cl_);
   d.flow_cluster.assign(cl_.labels.begin(), cl_.labels.end());
-  cluster_ttc(d.flow_ttc, cl_.labels, static_cast<int>(cl_.centroids.size()), p_.ttc, cttc_);
+  cluster_ttc(d.flow_ttc, cl_.labels, static_cast<int>(cl_.centroids.size()), p_.ttc, cttc_,
+              ttc_scratch_);
   const bool foe_ref = p_.avoid.side_from_foe && d.foe.ok && d.foe.foe.x >= 0 &&
                        d.foe.foe.x < static_cast<float>(size.width);
   const double ref_x = foe_ref ? d.foe.foe.x : 0.5 * (size.width - 1);
@@ -177,7 +179,11 @@ const Decision& Navigator::step(const Frame& frame) {
 
 void Navigator::redetect(const cv::Mat& gray) {
   const int max = p_.corners.max_corners;
-  if (static_cast<double>(features_.size()) >= p_.redetect_fraction * max) return;
+  // a tracked target with too little support around it asks for new corners too
+  const TargetState& tg = d_.target;
+  const bool starved = tg.designated && tg.tracked && !tg.reached && tg.support < p_.target.min_support;
+  if (!starved && static_cast<double>(features_.size()) >= p_.redetect_fraction * max) return;
+  if (static_cast<int>(features_.size()) >= max) return;
   detector_.detect(gray, detected_, features_, max - static_cast<int>(features_.size()));
   d_.new_corners = static_cast<int>(detected_.corners.size());
   features_.insert(features_.end(), detected_.corners.begin(), detected_.corners.end());

@@ -134,6 +134,7 @@ class Navigator {
   CornerResult detected_;
   ClusterResult cl_;
   std::vector<ClusterTtc> cttc_;
+  std::vector<float> ttc_scratch_;
   Decision d_;
 };
 

@@ -37,7 +37,7 @@ void draw_overlay(const cv::Mat& image, const Decision& d, cv::Mat& out,
     const cv::Scalar col = cluster_colour(static_cast<int>(c));
     cv::circle(out, P(k.centroid), k.threat ? 9 : 6, col, k.threat ? 3 : 2, cv::LINE_AA);
     if (k.ttc.ok)
-      std::snprintf(buf, sizeof buf, "%.1fs", k.ttc.mean_s);
+      std::snprintf(buf, sizeof buf, "%.1fs", k.ttc.value_s);
     else
       std::snprintf(buf, sizeof buf, "n=%d", k.members);
     cv::putText(out, buf, P(k.centroid) + cv::Point(8, -6), font, 0.4, {0, 0, 0}, 3, cv::LINE_AA);

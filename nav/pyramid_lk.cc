@@ -75,14 +75,18 @@ static void scharr(const cv::Mat& img, cv::Mat& gx, cv::Mat& gy) {
   const int w = img.cols, h = img.rows;
   gx.create(h, w, CV_32F);
   gy.create(h, w, CV_32F);
-  gx.setTo(0.f);
-  gy.setTo(0.f);
+  // (cv::Mat::setTo allocates a temporary: clear the edge by hand)
+  std::fill_n(gx.ptr<float>(0), w, 0.f);
+  std::fill_n(gy.ptr<float>(0), w, 0.f);
+  std::fill_n(gx.ptr<float>(h - 1), w, 0.f);
+  std::fill_n(gy.ptr<float>(h - 1), w, 0.f);
   for (int y = 1; y < h - 1; ++y) {
     const float* a = img.ptr<float>(y - 1);
     const float* b = img.ptr<float>(y);
     const float* c = img.ptr<float>(y + 1);
     float* dx = gx.ptr<float>(y);
     float* dy = gy.ptr<float>(y);
+    dx[0] = dy[0] = dx[w - 1] = dy[w - 1] = 0.f;
     for (int x = 1; x < w - 1; ++x) {
       dx[x] = (3.f * (a[x + 1] - a[x - 1]) + 10.f * (b[x + 1] - b[x - 1]) +
                3.f * (c[x + 1] - c[x - 1])) *
@@ -102,6 +106,7 @@ void Pyramid::build(const cv::Mat& gray8, int max_level) {
   gx_.resize(levels);
   gy_.resize(levels);
   size_.resize(levels);
+  tmp_.resize(levels);
   const int pad = kPad;
   img_[0].create(gray8.rows + 2 * pad, gray8.cols + 2 * pad, CV_32F);
   cv::Mat inside = img_[0](cv::Rect(pad, pad, gray8.cols, gray8.rows));
@@ -109,7 +114,7 @@ void Pyramid::build(const cv::Mat& gray8, int max_level) {
   fill_border(img_[0], pad);
   size_[0] = gray8.size();
   for (int l = 1; l < levels; ++l) {
-    pyr_down(img_[l - 1], img_[l], tmp_, pad);
+    pyr_down(img_[l - 1], img_[l], tmp_[l], pad);
     size_[l] = cv::Size(img_[l].cols - 2 * pad, img_[l].rows - 2 * pad);
   }
   for (int l = 0; l < levels; ++l) scharr(img_[l], gx_[l], gy_[l]);

@@ -17,7 +17,7 @@ struct LkParams {
   int max_level = 3;           // pyramid levels above the full image (OpenCV's maxLevel)
   int max_iterations = 20;     // Gauss–Newton iterations per level at most
   double epsilon_px = 0.01;    // stop iterating when the update is smaller than this
-  double min_eigen = 1.0;      // lost when the window's mean gradient covariance has a smaller
+  double min_eigen = 0.05;     // lost when the window's mean gradient covariance has a smaller
                                // eigenvalue than this, (grey/px)^2: a window without texture
   double max_error = 20.0;     // lost when the mean absolute residual exceeds this, grey levels
 };
@@ -53,7 +53,7 @@ class Pyramid {
  private:
   std::vector<cv::Mat> img_, gx_, gy_;
   std::vector<cv::Size> size_;
-  cv::Mat tmp_;
+  std::vector<cv::Mat> tmp_;  // per level, so that no buffer changes size
 };
 
 enum class TrackStatus : unsigned char { kOk = 0, kOutOfImage, kNoTexture, kHighError };

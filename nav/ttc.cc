@@ -24,19 +24,24 @@ void feature_ttc(const std::vector<FlowVector>& flow, const FoeResult& foe, doub
 }
 
 void cluster_ttc(const std::vector<FeatureTtc>& ttc, const std::vector<int>& labels, int clusters,
-                 const TtcParams& p, std::vector<ClusterTtc>& out) {
+                 const TtcParams& p, std::vector<ClusterTtc>& out, std::vector<float>& scratch) {
   out.assign(clusters, ClusterTtc{});
-  for (size_t i = 0; i < ttc.size() && i < labels.size(); ++i) {
-    if (!ttc[i].ok) continue;
-    ClusterTtc& c = out[labels[i]];
-    c.mean_s += ttc[i].seconds;
-    c.mean_frames += ttc[i].frames;
-    ++c.count;
-  }
-  for (ClusterTtc& c : out) {
+  const size_t n = std::min(ttc.size(), labels.size());
+  for (int k = 0; k < clusters; ++k) {
+    ClusterTtc& c = out[k];
+    scratch.clear();
+    double sum = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      if (labels[i] != k || !ttc[i].ok) continue;
+      scratch.push_back(ttc[i].seconds);
+      sum += ttc[i].seconds;
+    }
+    c.count = static_cast<int>(scratch.size());
     if (c.count == 0) continue;
-    c.mean_s /= static_cast<float>(c.count);
-    c.mean_frames /= static_cast<float>(c.count);
+    c.mean_s = static_cast<float>(sum / c.count);
+    std::nth_element(scratch.begin(), scratch.begin() + c.count / 2, scratch.end());
+    c.median_s = scratch[c.count / 2];
+    c.value_s = p.cluster_median ? c.median_s : c.mean_s;
     c.ok = c.count >= p.min_cluster_features;
   }
 }

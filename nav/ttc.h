@@ -15,6 +15,8 @@ struct TtcParams {
   double min_foe_distance_px = 8.0;  // features nearer the FOE get no TTC (DOMAIN.md section 6)
   int min_cluster_features = 3;      // a cluster's TTC needs this many features with a TTC
   double max_ttc_s = 1000.0;         // larger values are clamped (a feature at infinity)
+  bool cluster_median = true;        // a cluster's TTC is the median of its features (robust
+                                     // near the FOE, DOMAIN.md section 6); false: the paper's mean
 };
 
 template <class V>
@@ -24,6 +26,8 @@ void visit_fields(TtcParams& p, V& v) {
   v.field({"min_cluster_features", 1, 1000, "", "features with a TTC a cluster needs"},
           p.min_cluster_features);
   v.field({"max_ttc_s", 1, 1e9, "s", "clamp for large TTCs"}, p.max_ttc_s);
+  v.field({"cluster_median", 0, 1, "", "cluster TTC is the median (true) or the mean (false)"},
+          p.cluster_median);
 }
 
 struct FeatureTtc {
@@ -33,8 +37,9 @@ struct FeatureTtc {
 };
 
 struct ClusterTtc {
+  float value_s = 0.f;      // the cluster's TTC: median_s or mean_s (TtcParams::cluster_median)
   float mean_s = 0.f;       // mean TTC of the features with one, seconds (the paper's average)
-  float mean_frames = 0.f;
+  float median_s = 0.f;     // their median
   int count = 0;            // features with a TTC
   bool ok = false;          // count >= min_cluster_features
 };
@@ -43,8 +48,9 @@ struct ClusterTtc {
 void feature_ttc(const std::vector<FlowVector>& flow, const FoeResult& foe, double dt_s,
                  const TtcParams& p, std::vector<FeatureTtc>& out);
 
-// Mean TTC per cluster; `labels` gives each flow vector's cluster in [0, clusters).
+// TTC per cluster; `labels` gives each flow vector's cluster in [0, clusters). `scratch` is
+// working memory (reused, so that a warm call allocates nothing).
 void cluster_ttc(const std::vector<FeatureTtc>& ttc, const std::vector<int>& labels, int clusters,
-                 const TtcParams& p, std::vector<ClusterTtc>& out);
+                 const TtcParams& p, std::vector<ClusterTtc>& out, std::vector<float>& scratch);
 
 }  // namespace roverloop::nav

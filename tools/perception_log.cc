@@ -21,7 +21,8 @@ nlohmann::json perception_json(const nav::Decision& d) {
                         {"members", c.members},
                         {"left", c.left},
                         {"right", c.right},
-                        {"ttc_s", c.ttc.ok ? json(r3(c.ttc.mean_s)) : json()},
+                        {"ttc_s", c.ttc.ok ? json(r3(c.ttc.value_s)) : json()},
+                        {"ttc_mean_s", c.ttc.count ? json(r3(c.ttc.mean_s)) : json()},
                         {"ttc_features", c.ttc.count},
                         {"threat", c.threat}});
   json j = {

@@ -1,12 +1,16 @@
 // roverloop: a closed-loop simulator of a tracked planetary rover with the vision navigator of
 // Makhoul, Gao and Shala embedded. A thin main: the subcommands live in *_cmd.cc.
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 
 #include "tools/commands.h"
 #include "tools/input_error.h"
 
 int main(int argc, char** argv) {
+  // FFmpeg and OpenCV speak only on errors of their own; ours are reported as one line
+  setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);
+  setenv("OPENCV_LOG_LEVEL", "ERROR", 0);
   CLI::App app{"roverloop: a tracked Mars rover, its vision navigator and the loop between them"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "roverloop " ROVERLOOP_VERSION);

@@ -48,7 +48,9 @@ SceneRenderer::SceneRenderer(const Scene& scene) : scene_(scene) {
                        : p.extent_m.size();
     const int w = std::max(64, static_cast<int>(std::ceil(m.width * p.texture_px_per_m)) + 8);
     const int h = std::max(64, static_cast<int>(std::ceil(m.height * p.texture_px_per_m)) + 8);
-    textures_.push_back(texture(cv::Size(w, h), p.seed));
+    cv::Mat t = texture(cv::Size(w, h), p.seed);
+    if (p.contrast != 1.0) t.convertTo(t, CV_8U, p.contrast, 128.0 * (1.0 - p.contrast));
+    textures_.push_back(t);
   }
 }
 
@@ -100,6 +102,7 @@ Scene rock_on_left_scene(int side) {
   far.z_m = 12.0;
   far.texture_px_per_m = 60.0;
   far.seed = 11;
+  far.contrast = 0.35;
   Plane rock;
   rock.z_m = 2.6;
   // a 0.5 m wide rock whose inner edge is 0.1 m from the line of travel

@@ -21,6 +21,7 @@ struct Plane {
   cv::Rect2d extent_m;        // world X (right), Y (down) extent; empty = the whole view
   double texture_px_per_m = 200.0;
   uint64_t seed = 1;
+  double contrast = 1.0;  // texture contrast about mid-grey, 0..1
 };
 
 struct Scene {

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sys/wait.h>
@@ -114,7 +115,11 @@ void expect_error(const std::string& args, const std::string& needle) {
   EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
   EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(needle), std::string::npos) << "wanted '" << needle << "' in:\n" << r.output;
-  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one line:\n" << r.output;
+  // one line of error, nothing else but the input line that may precede it
+  int other = 0;
+  std::istringstream lines(r.output);
+  for (std::string l; std::getline(lines, l);) other += l.rfind("input: ", 0) != 0;
+  EXPECT_EQ(other, 1) << "one line:\n" << r.output;
 }
 
 TEST(ReplayCli, BadInputGetsOneClearMessage) {
