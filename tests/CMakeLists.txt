@@ -2,20 +2,24 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # roverloop_test(NAME SOURCES... LIBS ...): one GoogleTest binary, registered with CTest.
+# LABEL unit (fast, run under the sanitizers too) or scenario (end to end).
 function(roverloop_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL unit)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ROVERLOOP_BINARY="$<TARGET_FILE:roverloop>"
                                              ROVERLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   roverloop_options(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "DISPLAY=")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "DISPLAY=" LABELS ${T_LABEL})
 endfunction()
 
 roverloop_test(nav_stages_test SOURCES nav/corner_detector_test.cc nav/clusterer_test.cc
                nav/pyramid_lk_test.cc nav/foe_test.cc LIBS roverloop::io)
 roverloop_test(navigator_test SOURCES nav/navigator_test.cc LIBS roverloop::io)
-roverloop_test(replay_cli_test SOURCES tools/replay_cli_test.cc LIBS roverloop::io)
+roverloop_test(replay_cli_test SOURCES tools/replay_cli_test.cc LIBS roverloop::io LABEL cli)
 add_dependencies(replay_cli_test roverloop)
 
 if(ROVERLOOP_BENCHMARKS)
