@@ -35,6 +35,7 @@ function(roverloop_options target)
 endfunction()
 
 add_subdirectory(nav)
+add_subdirectory(sim)
 add_subdirectory(tools)
 
 if(ROVERLOOP_TESTS)

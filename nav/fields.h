@@ -3,8 +3,9 @@
 //
 // Each parameter struct `P` comes with a free function
 //   template <class V> void visit_fields(P& p, V& v);
-// that calls `v.field(FieldSpec{...}, p.member)` for each scalar member and
-// `v.group("name", p.sub)` for each nested struct. Visitors live with their users (the YAML
+// that calls `v.field(FieldSpec{...}, p.member)` for each scalar member,
+// `v.group("name", p.sub)` for each nested struct and `v.list("name", p.items)` for a
+// std::vector of structs. Visitors live with their users (the YAML
 // loader is in sim/); this header depends on nothing.
 #pragma once
 
@@ -13,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 namespace roverloop::nav {
 
@@ -32,7 +34,7 @@ class RangeChecker {
 
   template <class T>
   void field(const FieldSpec& s, const T& value) {
-    if constexpr (std::is_same_v<T, bool>) {
+    if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>) {
       return;
     } else {
       const double v = static_cast<double>(value);
@@ -50,6 +52,14 @@ class RangeChecker {
   void group(const char* name, S& sub) {
     RangeChecker inner(path(name));
     visit_fields(sub, inner);
+  }
+
+  template <class S>
+  void list(const char* name, std::vector<S>& items) {
+    for (size_t i = 0; i < items.size(); ++i) {
+      RangeChecker inner(path(name) + "[" + std::to_string(i) + "]");
+      visit_fields(items[i], inner);
+    }
   }
 
  private:

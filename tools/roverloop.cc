@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "roverloop " ROVERLOOP_VERSION);
   int exit_code = 0;
   roverloop::add_replay_command(app, exit_code);
+  roverloop::add_world_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

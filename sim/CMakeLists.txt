@@ -1,0 +1,20 @@
+# The simulated world: Bullet physics, procedural terrain and rocks, assimp meshes.
+find_package(Bullet REQUIRED)
+find_package(assimp REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+add_library(roverloop_sim STATIC
+  mesh.cc
+  rock_field.cc
+  rover.cc
+  scenario_file.cc
+  terrain.cc
+  world.cc)
+add_library(roverloop::sim ALIAS roverloop_sim)
+target_include_directories(roverloop_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(roverloop_sim SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
+target_link_libraries(roverloop_sim PUBLIC ${BULLET_LIBRARIES} assimp::assimp yaml-cpp
+                                           opencv_core Eigen3::Eigen)
+# roverloop::nav's field lists (nav/fields.h, header only) are the parameter mechanism
+target_compile_definitions(roverloop_sim PRIVATE ROVERLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+roverloop_options(roverloop_sim)

@@ -1,0 +1,38 @@
+// Scenario files: YAML, loaded in layers — the structs' defaults, then the file, then
+// `--set path.to.field=value` overrides — and read strictly through the field lists.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/yaml_fields.h"
+
+namespace roverloop::sim {
+
+// Parses `path` and applies the overrides ("a.b.c=value") on top. Throws ScenarioError naming
+// the file and line (YAML syntax), or the override.
+YAML::Node load_layered(const std::string& path, const std::vector<std::string>& overrides);
+
+// Reads a whole scenario struct from the layered tree; unknown keys anywhere are errors.
+template <class S>
+S read_scenario(const YAML::Node& root, const std::string& file) {
+  if (!root.IsMap()) throw ScenarioError(file + ": a scenario is a YAML mapping of sections");
+  S s{};
+  YamlReader reader(root, file, "");
+  visit_fields(s, reader);
+  reader.finish();
+  return s;
+}
+
+// The fully resolved scenario as YAML, every field with its doc as a comment.
+template <class S>
+std::string dump_scenario(S s) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  YamlWriter writer(out);
+  visit_fields(s, writer);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace roverloop::sim

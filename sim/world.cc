@@ -1,0 +1,137 @@
+#include "sim/world.h"
+
+#include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "sim/random.h"
+
+namespace roverloop::sim {
+
+void check(const WorldScenario& s) {
+  nav::check_ranges(s, "");
+  auto fail = [](const std::string& m) { throw std::invalid_argument(m); };
+  const RockParams& r = s.world.rocks;
+  if (r.d_min_m >= r.d_max_m) fail("world.rocks.d_min_m must be smaller than world.rocks.d_max_m");
+  if (r.height_ratio_min > r.height_ratio_max)
+    fail("world.rocks.height_ratio_min must not exceed world.rocks.height_ratio_max");
+  const CraterParams& c = s.world.terrain.craters;
+  if (c.density_per_m2 > 0 && c.d_min_m >= c.d_max_m)
+    fail("world.terrain.craters.d_min_m must be smaller than d_max_m");
+  const double half = 0.5 * s.world.terrain.size_m;
+  if (std::fabs(s.rover.start.x_m) > half - 1 || std::fabs(s.rover.start.y_m) > half - 1)
+    fail("rover.start must lie at least 1 m inside the terrain (world.terrain.size_m / 2 = " +
+         std::to_string(half) + " m)");
+}
+
+std::string resolve_asset(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (fs::exists(path)) return path;
+  const fs::path in_tree = fs::path(ROVERLOOP_SOURCE_DIR) / path;
+  if (fs::path(path).is_relative() && fs::exists(in_tree)) return in_tree.string();
+  return path;
+}
+
+World::World(const WorldScenario& sc)
+    : sc_(sc),
+      dt_(1.0 / sc.physics.rate_hz),
+      terrain_((check(sc), sc.world.terrain), static_cast<uint64_t>(sc.seed)),
+      rocks_(generate_rocks(sc.world.rocks, terrain_, sc.rover.start, static_cast<uint64_t>(sc.seed))) {
+  const std::string model = resolve_asset(sc.rover.model);
+  try {
+    rover_mesh_ = load_mesh(model);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(std::string("rover.model: ") + e.what() +
+                                "; give an OBJ, glTF or PLY file (default assets/rover.obj)");
+  }
+
+  config_ = std::make_unique<btDefaultCollisionConfiguration>();
+  dispatcher_ = std::make_unique<btCollisionDispatcher>(config_.get());
+  broadphase_ = std::make_unique<btDbvtBroadphase>();
+  solver_ = std::make_unique<btSequentialImpulseConstraintSolver>();
+  solver_->setRandSeed(0);  // the solver's own generator starts the same in every episode
+  world_ = std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(),
+                                                     solver_.get(), config_.get());
+  world_->setGravity(btVector3(0, 0, -sc.world.gravity_mps2));
+  world_->getSolverInfo().m_numIterations = sc.physics.solver_iterations;
+
+  // ground: Bullet centres a heightfield on the middle of its height range
+  const int n = terrain_.samples();
+  ground_shape_ = std::make_unique<btHeightfieldTerrainShape>(
+      n, n, terrain_.heights().data(), 1.0f, terrain_.min_height(), terrain_.max_height(), 2,
+      PHY_FLOAT, false);
+  ground_shape_->setLocalScaling(btVector3(terrain_.spacing(), terrain_.spacing(), 1));
+  btTransform gt;
+  gt.setIdentity();
+  gt.setOrigin(btVector3(0, 0, 0.5 * (terrain_.min_height() + terrain_.max_height())));
+  ground_ = std::make_unique<btRigidBody>(
+      btRigidBody::btRigidBodyConstructionInfo(0, nullptr, ground_shape_.get()));
+  ground_->setWorldTransform(gt);
+  ground_->setFriction(0.8);
+  ground_->setUserIndex(0);
+  world_->addRigidBody(ground_.get());
+
+  for (const Rock& r : rocks_) {
+    auto shape = std::make_unique<btConvexHullShape>();
+    for (const Eigen::Vector3f& p : r.hull) shape->addPoint(btVector3(p.x(), p.y(), p.z()), false);
+    shape->recalcLocalAabb();
+    shape->setMargin(0.004);
+    const Eigen::Isometry3d X = rock_pose(r);
+    btTransform t;
+    t.setIdentity();
+    t.setOrigin(btVector3(X.translation().x(), X.translation().y(), X.translation().z()));
+    t.setRotation(btQuaternion(btVector3(0, 0, 1), r.yaw_rad));
+    auto body = std::make_unique<btRigidBody>(btRigidBody::btRigidBodyConstructionInfo(0, nullptr, shape.get()));
+    body->setWorldTransform(t);
+    body->setFriction(0.8);
+    body->setUserIndex(r.id);
+    world_->addRigidBody(body.get());
+    rock_shapes_.push_back(std::move(shape));
+    rock_bodies_.push_back(std::move(body));
+  }
+
+  // the rover: belly clearance_m above the ground at the start
+  const StartPose& s = sc.rover.start;
+  const double z = terrain_.height(s.x_m, s.y_m) + sc.rover.clearance_m + 0.5 * sc.rover.body_height_m;
+  btTransform start;
+  start.setIdentity();
+  start.setOrigin(btVector3(s.x_m, s.y_m, z));
+  start.setRotation(btQuaternion(btVector3(0, 0, 1), s.yaw_deg * M_PI / 180.0));
+  rover_ = std::make_unique<Rover>(sc.rover, world_.get(), start, static_cast<uint64_t>(sc.seed));
+  rover_->update_state(0.0, 0.0);
+}
+
+World::~World() {
+  rover_.reset();
+  for (auto& b : rock_bodies_) world_->removeRigidBody(b.get());
+  world_->removeRigidBody(ground_.get());
+}
+
+Eigen::Isometry3d World::rock_pose(const Rock& r) const {
+  return Eigen::Translation3d(r.base) * Eigen::AngleAxisd(r.yaw_rad, Eigen::Vector3d::UnitZ());
+}
+
+void World::step() {
+  rover_->apply_forces(dt_);
+  world_->stepSimulation(static_cast<btScalar>(dt_), 1, static_cast<btScalar>(dt_));
+  ++tick_;
+  rover_->update_state(dt_, time_s());
+  contacts_.clear();
+  for (int m = 0; m < dispatcher_->getNumManifolds(); ++m) {
+    const btPersistentManifold* man = dispatcher_->getManifoldByIndexInternal(m);
+    const btCollisionObject* a = man->getBody0();
+    const btCollisionObject* b = man->getBody1();
+    const btCollisionObject* rock = a == rover_->body() ? b : b == rover_->body() ? a : nullptr;
+    if (!rock || rock->getUserIndex() <= 0) continue;
+    for (int i = 0; i < man->getNumContacts(); ++i) {
+      const btManifoldPoint& pt = man->getContactPoint(i);
+      if (pt.getDistance() > 0.002f) continue;
+      const btVector3 p = pt.getPositionWorldOnA();
+      const Rock& r = rocks_[rock->getUserIndex() - 1];
+      contacts_.push_back({r.id, Eigen::Vector3d(p.x(), p.y(), p.z()), pt.getAppliedImpulse(), r.height_m});
+    }
+  }
+}
+
+}  // namespace roverloop::sim

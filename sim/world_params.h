@@ -1,0 +1,213 @@
+// Parameters of the simulated world and rover: plain structs with documented defaults (units in
+// the names), each with one field list (visit_fields) for the scenario loader, --set overrides,
+// --dump-config and validation. Sources of the defaults: ../shared/DOMAIN.md (sections cited).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "nav/fields.h"
+
+namespace roverloop::sim {
+
+struct CraterParams {
+  double density_per_m2 = 0.0;  // n1 of N(>D) = n1 D^-2 (DOMAIN.md 2: 0.002-0.008); 0 = none
+  double d_min_m = 1.0;
+  double d_max_m = 6.0;
+  double depth_ratio = 0.1;  // depth / D (fresh 0.2, degraded 0.05)
+  double rim_ratio = 0.04;   // rim height / D
+};
+template <class V>
+void visit_fields(CraterParams& p, V& v) {
+  v.field({"density_per_m2", 0, 0.1, "1/m^2", "n1 of N(>D) = n1 D^-2; 0 for no craters"},
+          p.density_per_m2);
+  v.field({"d_min_m", 0.2, 100, "m", "smallest crater diameter"}, p.d_min_m);
+  v.field({"d_max_m", 0.2, 100, "m", "largest crater diameter"}, p.d_max_m);
+  v.field({"depth_ratio", 0, 0.5, "", "depth over diameter"}, p.depth_ratio);
+  v.field({"rim_ratio", 0, 0.2, "", "rim height over diameter"}, p.rim_ratio);
+}
+
+struct TerrainParams {
+  double size_m = 30.0;     // square side, centred on the origin
+  double spacing_m = 0.1;   // heightfield grid spacing
+  double hurst = 0.7;       // fractional-Brownian Hurst exponent (DOMAIN.md 2: 0.5-0.8)
+  double rms_slope_deg = 5.0;  // RMS slope at a 1 m baseline (DOMAIN.md 2: ~5 deg)
+  double slope_deg = 0.0;      // constant incline, rising along slope_azimuth_deg
+  double slope_azimuth_deg = 0.0;  // 0 = rising along +x (ahead of the default start)
+  CraterParams craters;
+};
+template <class V>
+void visit_fields(TerrainParams& p, V& v) {
+  v.field({"size_m", 2, 500, "m", "side of the square terrain"}, p.size_m);
+  v.field({"spacing_m", 0.02, 0.1, "m", "heightfield spacing (no coarser than 0.1 m)"}, p.spacing_m);
+  v.field({"hurst", 0.1, 1.0, "", "Hurst exponent of the fBm relief"}, p.hurst);
+  v.field({"rms_slope_deg", 0, 30, "deg", "RMS slope at a 1 m baseline"}, p.rms_slope_deg);
+  v.field({"slope_deg", -30, 30, "deg", "constant incline"}, p.slope_deg);
+  v.field({"slope_azimuth_deg", -360, 360, "deg", "direction of the incline (0 = +x)"},
+          p.slope_azimuth_deg);
+  v.group("craters", p.craters);
+}
+
+struct ExplicitRock {
+  double x_m = 0.0, y_m = 0.0;  // centre on the ground
+  double diameter_m = 0.3;
+  double height_m = 0.15;
+  bool angular = false;
+};
+template <class V>
+void visit_fields(ExplicitRock& p, V& v) {
+  v.field({"x_m", -1000, 1000, "m", "centre x"}, p.x_m);
+  v.field({"y_m", -1000, 1000, "m", "centre y"}, p.y_m);
+  v.field({"diameter_m", 0.02, 10, "m", "diameter"}, p.diameter_m);
+  v.field({"height_m", 0.01, 10, "m", "height above the ground"}, p.height_m);
+  v.field({"angular", 0, 1, "", "angular (true) or rounded (false)"}, p.angular);
+}
+
+struct RockParams {
+  bool random = true;           // draw a Golombek–Rapp field (false: explicit rocks only)
+  double k = 0.05;              // total rock cover (DOMAIN.md 1; Spirit/Gusev ~0.05)
+  double d_min_m = 0.1;         // smallest diameter drawn
+  double d_max_m = 1.5;         // largest diameter drawn
+  double height_ratio_min = 0.3;  // height / diameter, uniform in [min, max] (DOMAIN.md 1)
+  double height_ratio_max = 0.6;
+  double burial_max = 0.2;      // buried fraction of the height, uniform in [0, max]
+  double angular_fraction = 0.33;  // share of angular rocks (DiMaggio et al.)
+  double min_spacing_m = 0.0;   // hard-core distance between rock edges; 0 = Poisson
+  double clear_radius_m = 1.0;  // no random rock within this of the rover's start
+  std::vector<ExplicitRock> explicit_rocks;
+};
+template <class V>
+void visit_fields(RockParams& p, V& v) {
+  v.field({"random", 0, 1, "", "draw a Golombek-Rapp rock field"}, p.random);
+  v.field({"k", 0.001, 0.6, "", "total rock cover of the size-frequency model"}, p.k);
+  v.field({"d_min_m", 0.02, 5, "m", "smallest rock diameter drawn"}, p.d_min_m);
+  v.field({"d_max_m", 0.02, 10, "m", "largest rock diameter drawn"}, p.d_max_m);
+  v.field({"height_ratio_min", 0.05, 1, "", "smallest height/diameter"}, p.height_ratio_min);
+  v.field({"height_ratio_max", 0.05, 1, "", "largest height/diameter"}, p.height_ratio_max);
+  v.field({"burial_max", 0, 0.9, "", "largest buried fraction of the height"}, p.burial_max);
+  v.field({"angular_fraction", 0, 1, "", "share of angular rocks"}, p.angular_fraction);
+  v.field({"min_spacing_m", 0, 10, "m", "minimum gap between rock edges"}, p.min_spacing_m);
+  v.field({"clear_radius_m", 0, 100, "m", "rock-free radius around the start"}, p.clear_radius_m);
+  v.list("explicit", p.explicit_rocks);
+}
+
+struct WorldParams {
+  double gravity_mps2 = 3.71;  // Mars (DOMAIN.md 2)
+  TerrainParams terrain;
+  RockParams rocks;
+};
+template <class V>
+void visit_fields(WorldParams& p, V& v) {
+  v.field({"gravity_mps2", 0.1, 30, "m/s^2", "gravity (Mars 3.71)"}, p.gravity_mps2);
+  v.group("terrain", p.terrain);
+  v.group("rocks", p.rocks);
+}
+
+// Track–soil interaction (DOMAIN.md 5): Janosi–Hanamoto shear, Wong's closed form per contact.
+struct TractionParams {
+  double friction = 0.70;        // tan(phi) of the soil, phi ~35 deg (DOMAIN.md 2)
+  double cohesion_pa = 0.0;      // c; regolith 0-2 kPa
+  double shear_modulus_m = 0.025;  // K of Janosi-Hanamoto (DOMAIN.md 5: 0.5-2.5 cm)
+  double lateral_friction = 0.6;   // Coulomb coefficient across the track (turning resistance)
+  double slip_ref_mps = 0.2;     // slip is (v_belt - v_ground) / max(|v_belt|, slip_ref)
+  double lateral_ref_mps = 0.05; // lateral friction is regularised below this sliding speed
+};
+template <class V>
+void visit_fields(TractionParams& p, V& v) {
+  v.field({"friction", 0.05, 2, "", "tan of the soil friction angle"}, p.friction);
+  v.field({"cohesion_pa", 0, 10000, "Pa", "soil cohesion"}, p.cohesion_pa);
+  v.field({"shear_modulus_m", 0.001, 0.2, "m", "Janosi-Hanamoto shear deformation modulus K"},
+          p.shear_modulus_m);
+  v.field({"lateral_friction", 0, 2, "", "Coulomb friction across the track"}, p.lateral_friction);
+  v.field({"slip_ref_mps", 0.05, 5, "m/s", "speed floor of the slip ratio"}, p.slip_ref_mps);
+  v.field({"lateral_ref_mps", 0.005, 1, "m/s", "regularisation of lateral friction"},
+          p.lateral_ref_mps);
+}
+
+struct StartPose {
+  double x_m = 0.0, y_m = 0.0, yaw_deg = 0.0;  // yaw 0 = facing +x
+};
+template <class V>
+void visit_fields(StartPose& p, V& v) {
+  v.field({"x_m", -1000, 1000, "m", "start x"}, p.x_m);
+  v.field({"y_m", -1000, 1000, "m", "start y"}, p.y_m);
+  v.field({"yaw_deg", -360, 360, "deg", "start heading, 0 = +x, counter-clockwise"}, p.yaw_deg);
+}
+
+struct RoverParams {
+  double mass_kg = 5.0;         // DOMAIN.md 5: small lab rover
+  double length_m = 0.40;       // track contact length
+  double gauge_m = 0.28;        // track centre distance B
+  double track_width_m = 0.05;
+  double body_height_m = 0.10;
+  double clearance_m = 0.05;    // belly above the ground at rest
+  double max_speed_mps = 0.2;   // belt speed limit (DOMAIN.md 5: 0.1-0.3 m/s)
+  double max_accel_mps2 = 0.5;  // belt acceleration limit
+  int contacts_per_track = 5;   // ray contacts along each track
+  double suspension_hz = 12.0;  // natural frequency of the contact springs
+  double suspension_damping = 0.7;  // damping ratio
+  double gyro_noise_radps = 0.0;    // white noise on the yaw-rate reading (std dev)
+  double tip_limit_deg = 40.0;  // roll or pitch past this: tipped
+  double stuck_time_s = 6.0;    // commanded motion with less than stuck_progress_m ...
+  double stuck_progress_m = 0.03;  // ... of travel in stuck_time_s: stuck
+  std::string model = "assets/rover.obj";  // visual model (assimp), relative to the repository
+  TractionParams traction;
+  StartPose start;
+};
+template <class V>
+void visit_fields(RoverParams& p, V& v) {
+  v.field({"mass_kg", 0.1, 1000, "kg", "rover mass"}, p.mass_kg);
+  v.field({"length_m", 0.05, 5, "m", "track contact length"}, p.length_m);
+  v.field({"gauge_m", 0.05, 5, "m", "track centre distance"}, p.gauge_m);
+  v.field({"track_width_m", 0.01, 1, "m", "track width"}, p.track_width_m);
+  v.field({"body_height_m", 0.02, 2, "m", "chassis height"}, p.body_height_m);
+  v.field({"clearance_m", 0.005, 1, "m", "belly height above the ground"}, p.clearance_m);
+  v.field({"max_speed_mps", 0.01, 10, "m/s", "belt speed limit"}, p.max_speed_mps);
+  v.field({"max_accel_mps2", 0.01, 100, "m/s^2", "belt acceleration limit"}, p.max_accel_mps2);
+  v.field({"contacts_per_track", 2, 50, "", "ray contacts per track"}, p.contacts_per_track);
+  v.field({"suspension_hz", 1, 100, "Hz", "natural frequency of the contact springs"},
+          p.suspension_hz);
+  v.field({"suspension_damping", 0, 5, "", "damping ratio of the contact springs"},
+          p.suspension_damping);
+  v.field({"gyro_noise_radps", 0, 10, "rad/s", "yaw-rate noise (std dev)"}, p.gyro_noise_radps);
+  v.field({"tip_limit_deg", 5, 90, "deg", "roll or pitch at which the rover has tipped"},
+          p.tip_limit_deg);
+  v.field({"stuck_time_s", 0.5, 600, "s", "window of the stuck test"}, p.stuck_time_s);
+  v.field({"stuck_progress_m", 0, 10, "m", "least travel in the window"}, p.stuck_progress_m);
+  v.field({"model", 0, 0, "", "visual model file (OBJ, glTF, PLY) loaded with assimp"}, p.model);
+  v.group("traction", p.traction);
+  v.group("start", p.start);
+}
+
+struct PhysicsParams {
+  int rate_hz = 240;  // fixed physics timestep 1/rate_hz; never wall-clock
+  int solver_iterations = 10;
+};
+template <class V>
+void visit_fields(PhysicsParams& p, V& v) {
+  v.field({"rate_hz", 60, 2000, "Hz", "physics rate (fixed step)"}, p.rate_hz);
+  v.field({"solver_iterations", 1, 100, "", "Bullet constraint solver iterations"},
+          p.solver_iterations);
+}
+
+// What the world issue's part of a scenario file holds.
+struct WorldScenario {
+  std::string name;
+  int seed = 0;  // the one seed: every generator of the world and rover derives from it
+  WorldParams world;
+  RoverParams rover;
+  PhysicsParams physics;
+};
+template <class V>
+void visit_fields(WorldScenario& p, V& v) {
+  v.field({"name", 0, 0, "", "scenario name"}, p.name);
+  v.field({"seed", 0, 2147483647, "", "the scenario's seed"}, p.seed);
+  v.group("world", p.world);
+  v.group("rover", p.rover);
+  v.group("physics", p.physics);
+}
+
+// Cross-field rules (d_min < d_max, ...); throws ScenarioError-compatible std::invalid_argument.
+void check(const WorldScenario& s);
+
+}  // namespace roverloop::sim

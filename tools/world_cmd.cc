@@ -1,0 +1,161 @@
+// `roverloop world`: the generated world's statistics and an export of the whole scene, and
+// `roverloop assets`: regenerates the shipped meshes (rover model, rock library).
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "sim/random.h"
+
+#include "sim/rock_field.h"
+#include "sim/scenario_file.h"
+#include "sim/world.h"
+#include "tools/commands.h"
+#include "tools/input_error.h"
+#include "tools/scenario_io.h"
+
+namespace roverloop {
+namespace fs = std::filesystem;
+
+namespace {
+
+void print_world(const sim::World& w) {
+  const sim::WorldScenario& s = w.scenario();
+  const sim::Terrain& t = w.terrain();
+  const double side = 2 * t.half_size() - s.world.rocks.d_max_m;
+  const double area = side * side;
+  std::printf("scenario: %s (seed %d)\n", s.name.c_str(), s.seed);
+  std::printf("terrain: %.0f x %.0f m at %.2f m (%d^2 samples), heights %.2f .. %.2f m, RMS slope "
+              "%.1f deg at 1 m, %.1f deg at 10 m, %zu craters\n",
+              2 * t.half_size(), 2 * t.half_size(), t.spacing(), t.samples(), t.min_height(),
+              t.max_height(), t.rms_slope_deg(1.0), t.rms_slope_deg(10.0), t.craters().size());
+  int random = 0, angular = 0;
+  for (const sim::Rock& r : w.rocks()) random += !r.explicit_rock, angular += r.angular;
+  std::printf("rocks: %zu (%d drawn, %zu explicit, %d angular), k = %.3f, D %.2f .. %.2f m\n",
+              w.rocks().size(), random, w.rocks().size() - random, angular, s.world.rocks.k,
+              s.world.rocks.d_min_m, s.world.rocks.d_max_m);
+  if (s.world.rocks.random) {
+    const double n_expected = area * (sim::gr_number_per_m2(s.world.rocks.k, s.world.rocks.d_min_m) -
+                                      sim::gr_number_per_m2(s.world.rocks.k, s.world.rocks.d_max_m));
+    std::printf("expected count %.0f +- %.0f (Poisson) over %.0f m^2\n", n_expected,
+                std::sqrt(n_expected), area);
+    std::vector<double> edges;
+    for (double d = s.world.rocks.d_min_m; d < s.world.rocks.d_max_m - 1e-9; d *= 1.6) edges.push_back(d);
+    edges.push_back(s.world.rocks.d_max_m);
+    std::printf("%-16s %7s %12s %12s\n", "D bin (m)", "count", "cover", "F_k expected");
+    double tr = 0, te = 0;
+    for (const sim::CoverBin& b : sim::cover_by_bin(w.rocks(), s.world.rocks.k, area, edges)) {
+      std::printf("%5.2f .. %-7.2f %7d %11.4f%% %11.4f%%\n", b.d_lo, b.d_hi, b.count,
+                  100 * b.realised, 100 * b.expected);
+      tr += b.realised;
+      te += b.expected;
+    }
+    std::printf("%-16s %7s %11.4f%% %11.4f%%\n", "total", "", 100 * tr, 100 * te);
+  }
+  std::printf("rover: %.1f kg, %.2f x %.2f m, gravity %.2f m/s^2, physics %d Hz\n",
+              s.rover.mass_kg, s.rover.length_m, s.rover.gauge_m, s.world.gravity_mps2,
+              s.physics.rate_hz);
+}
+
+// every mesh of the scene in world coordinates
+std::vector<sim::NamedMesh> scene_meshes(const sim::World& w) {
+  std::vector<sim::NamedMesh> out;
+  out.push_back({"terrain", w.terrain().mesh(1), {0.65f, 0.43f, 0.35f}});
+  sim::Mesh rocks;
+  for (const sim::Rock& r : w.rocks()) {
+    const Eigen::Isometry3f X = w.rock_pose(r).cast<float>();
+    const uint32_t base = static_cast<uint32_t>(rocks.vertices.size());
+    for (size_t i = 0; i < r.mesh.vertices.size(); ++i) {
+      rocks.vertices.push_back(X * r.mesh.vertices[i]);
+      rocks.normals.push_back(X.linear() * r.mesh.normals[i]);
+    }
+    for (uint32_t i : r.mesh.indices) rocks.indices.push_back(base + i);
+  }
+  if (!rocks.indices.empty()) out.push_back({"rocks", rocks, {0.37f, 0.34f, 0.36f}});
+  sim::Mesh rover;
+  const Eigen::Isometry3f X = w.rover().X_WB.cast<float>();
+  for (size_t i = 0; i < w.rover_mesh().vertices.size(); ++i) {
+    rover.vertices.push_back(X * w.rover_mesh().vertices[i]);
+    rover.normals.push_back(X.linear() * w.rover_mesh().normals[i]);
+  }
+  rover.indices = w.rover_mesh().indices;
+  out.push_back({"rover", rover, {0.85f, 0.85f, 0.8f}});
+  return out;
+}
+
+struct WorldOptions {
+  std::string scenario = "scenarios/default.yaml";
+  std::vector<std::string> set;
+  std::string export_path;
+  bool dump = false;
+};
+
+int run_world(const WorldOptions& o) {
+  const sim::WorldScenario sc = load_world_scenario(o.scenario, o.set);
+  if (o.dump) {
+    std::cout << sim::dump_scenario(sc);
+    return 0;
+  }
+  const sim::World world(sc);
+  print_world(world);
+  if (!o.export_path.empty()) {
+    try {
+      sim::export_meshes(scene_meshes(world), o.export_path);
+    } catch (const std::runtime_error& e) {
+      throw InputError(std::string("--export ") + e.what());
+    }
+    std::printf("wrote %s\n", o.export_path.c_str());
+  }
+  return 0;
+}
+
+// the rover model: chassis, two tracks, a mast and the camera head (body frame: x forward,
+// z up, origin at the chassis centre; default dimensions of sim::RoverParams)
+sim::Mesh rover_model() {
+  const sim::RoverParams p;
+  sim::Mesh m;
+  const float hb = static_cast<float>(0.5 * p.body_height_m);
+  sim::append_box(m, {0, 0, 0}, {float(0.5 * p.length_m) - 0.01f, float(0.5 * (p.gauge_m - p.track_width_m)), hb});
+  const float track_h = static_cast<float>(0.5 * (p.body_height_m + p.clearance_m));
+  for (float side : {-1.f, 1.f})
+    sim::append_box(m, {0, side * float(0.5 * p.gauge_m), hb - track_h},
+                    {float(0.5 * p.length_m) + 0.02f, float(0.5 * p.track_width_m), track_h});
+  sim::append_box(m, {0.12f, 0, hb + 0.05f}, {0.01f, 0.01f, 0.05f});   // mast
+  sim::append_box(m, {0.13f, 0, hb + 0.11f}, {0.02f, 0.03f, 0.015f});  // camera head
+  return m;
+}
+
+int run_assets(const std::string& dir) {
+  fs::create_directories(fs::path(dir) / "rocks");
+  sim::export_meshes({{"rover", rover_model(), {0.85f, 0.85f, 0.8f}}}, (fs::path(dir) / "rover.obj").string());
+  std::mt19937_64 rng = sim::make_rng(2024, "asset rocks");
+  for (int i = 0; i < 8; ++i) {
+    sim::Rock r;
+    sim::make_rock_shape(1.0, 0.5, 0.0, i % 3 == 0, rng, r);
+    char name[32];
+    std::snprintf(name, sizeof name, "rock_%02d.obj", i);
+    sim::export_meshes({{"rock", r.mesh, {0.37f, 0.34f, 0.36f}}}, (fs::path(dir) / "rocks" / name).string());
+  }
+  std::printf("wrote %s/rover.obj and 8 rocks in %s/rocks/\n", dir.c_str(), dir.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void add_world_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<WorldOptions>();
+  CLI::App* c = app.add_subcommand("world", "Generate a scenario's world: print its statistics "
+                                            "(rock count, cover per size bin against F_k), export it");
+  c->add_option("scenario", o->scenario, "scenario file")->capture_default_str();
+  c->add_option("--set", o->set, "override a field: path.to.field=value (repeatable)");
+  c->add_option("--export", o->export_path, "write the scene (terrain, rocks, rover): .glb .gltf .obj .ply");
+  c->add_flag("--dump-config", o->dump, "print the fully resolved world and rover sections and exit");
+  c->callback([o, &exit_code] { exit_code = run_world(*o); });
+
+  auto dir = std::make_shared<std::string>("assets");
+  CLI::App* a = app.add_subcommand("assets", "Regenerate the shipped meshes: assets/rover.obj and "
+                                             "the rock library assets/rocks/*.obj");
+  a->add_option("--out", *dir, "output folder")->capture_default_str();
+  a->callback([dir, &exit_code] { exit_code = run_assets(*dir); });
+}
+
+}  // namespace roverloop
