@@ -91,13 +91,21 @@ World::World(const WorldScenario& sc)
     rock_bodies_.push_back(std::move(body));
   }
 
-  // the rover: belly clearance_m above the ground at the start
+  // the rover: aligned with the ground at the start, its belly clearance_m above it
   const StartPose& s = sc.rover.start;
-  const double z = terrain_.height(s.x_m, s.y_m) + sc.rover.clearance_m + 0.5 * sc.rover.body_height_m;
+  const Eigen::Vector3d up = terrain_.normal(s.x_m, s.y_m);
+  const double yaw = s.yaw_deg * M_PI / 180.0;
+  Eigen::Vector3d fwd(std::cos(yaw), std::sin(yaw), 0);
+  fwd = (fwd - up * fwd.dot(up)).normalized();
+  Eigen::Matrix3d R;
+  R << fwd, up.cross(fwd), up;
+  const Eigen::Quaterniond q(R);
+  const Eigen::Vector3d centre = Eigen::Vector3d(s.x_m, s.y_m, terrain_.height(s.x_m, s.y_m)) +
+                                 up * (sc.rover.clearance_m + 0.5 * sc.rover.body_height_m);
   btTransform start;
   start.setIdentity();
-  start.setOrigin(btVector3(s.x_m, s.y_m, z));
-  start.setRotation(btQuaternion(btVector3(0, 0, 1), s.yaw_deg * M_PI / 180.0));
+  start.setOrigin(btVector3(centre.x(), centre.y(), centre.z()));
+  start.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
   rover_ = std::make_unique<Rover>(sc.rover, world_.get(), start, static_cast<uint64_t>(sc.seed));
   rover_->update_state(0.0, 0.0);
 }

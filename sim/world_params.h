@@ -42,7 +42,7 @@ void visit_fields(TerrainParams& p, V& v) {
   v.field({"spacing_m", 0.02, 0.1, "m", "heightfield spacing (no coarser than 0.1 m)"}, p.spacing_m);
   v.field({"hurst", 0.1, 1.0, "", "Hurst exponent of the fBm relief"}, p.hurst);
   v.field({"rms_slope_deg", 0, 30, "deg", "RMS slope at a 1 m baseline"}, p.rms_slope_deg);
-  v.field({"slope_deg", -30, 30, "deg", "constant incline"}, p.slope_deg);
+  v.field({"slope_deg", -45, 45, "deg", "constant incline"}, p.slope_deg);
   v.field({"slope_azimuth_deg", -360, 360, "deg", "direction of the incline (0 = +x)"},
           p.slope_azimuth_deg);
   v.group("craters", p.craters);

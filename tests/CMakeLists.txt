@@ -19,6 +19,8 @@ endfunction()
 roverloop_test(nav_stages_test SOURCES nav/corner_detector_test.cc nav/clusterer_test.cc
                nav/pyramid_lk_test.cc nav/foe_test.cc LIBS roverloop::io)
 roverloop_test(navigator_test SOURCES nav/navigator_test.cc LIBS roverloop::io)
+roverloop_test(sim_test SOURCES sim/world_test.cc sim/rock_field_test.cc sim/scenario_file_test.cc
+               LIBS roverloop::sim)
 roverloop_test(replay_cli_test SOURCES tools/replay_cli_test.cc LIBS roverloop::io LABEL cli)
 add_dependencies(replay_cli_test roverloop)
 

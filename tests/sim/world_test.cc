@@ -1,0 +1,132 @@
+#include "sim/world.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace roverloop::sim {
+namespace {
+
+WorldScenario flat() {
+  WorldScenario s;
+  s.world.rocks.random = false;
+  s.world.terrain.rms_slope_deg = 0.0;
+  s.world.terrain.size_m = 20.0;
+  s.rover.start.x_m = -5.0;
+  return s;
+}
+
+void run(World& w, double l, double r, double seconds) {
+  const int n = static_cast<int>(std::lround(seconds / w.dt()));
+  for (int i = 0; i < n; ++i) {
+    w.set_tracks(l, r);
+    w.step();
+  }
+}
+
+TEST(Rover, StraightOnFlatGroundReachesTheCommandedSpeed) {
+  World w(flat());
+  run(w, 0.15, 0.15, 2.0);
+  const double x0 = w.rover().X_WB.translation().x();
+  run(w, 0.15, 0.15, 5.0);
+  const double v = (w.rover().X_WB.translation().x() - x0) / 5.0;
+  EXPECT_NEAR(v, 0.15, 0.05 * 0.15);
+  EXPECT_NEAR(w.rover().X_WB.translation().y(), 0.0, 0.01);
+  EXPECT_NEAR(w.rover().odo_left_m, 0.15 * 7 - 0.5 * 0.15 * 0.15 / 0.5, 1e-3);  // ramp at 0.5 m/s^2
+  EXPECT_EQ(w.rover().ground_contacts, 10);
+}
+
+// chi of the skid-steer relation omega = (v_R - v_L) / (chi B), turning in place
+double measured_chi(double v) {
+  World w(flat());
+  run(w, -v, v, 3.0);
+  const double omega = w.rover().omega_W.z();
+  return (2 * v) / (omega * w.scenario().rover.gauge_m);
+}
+
+TEST(Rover, TurningInPlaceFollowsTheSkidSteerRelation) {
+  const double chi = measured_chi(0.1);
+  EXPECT_GE(chi, 1.2);  // DOMAIN.md 5: chi ~1.2-2 on firm soil
+  EXPECT_LE(chi, 2.0);
+  World w(flat());
+  run(w, -0.1, 0.1, 3.0);
+  EXPECT_LT(w.rover().v_W.head<2>().norm(), 0.01);  // in place
+  EXPECT_GT(w.rover().gyro_yaw_rate_radps, 0.0);     // left turn is counter-clockwise
+}
+
+TEST(Rover, ATurnWhileDrivingDescribesTheExpectedArc) {
+  const double chi = measured_chi(0.05);
+  World w(flat());
+  const double vl = 0.10, vr = 0.20;
+  run(w, vl, vr, 3.0);
+  const double v = w.rover().v_W.head<2>().norm(), omega = w.rover().omega_W.z();
+  const double predicted = 0.5 * (vl + vr) * chi * w.scenario().rover.gauge_m / (vr - vl);
+  EXPECT_NEAR(v / omega, predicted, 0.15 * predicted);
+  EXPECT_NEAR(v, 0.5 * (vl + vr), 0.1 * 0.15);
+}
+
+double uphill_progress(double slope_deg) {
+  WorldScenario s = flat();
+  s.world.terrain.slope_deg = slope_deg;
+  World w(s);
+  const Eigen::Vector3d p0 = w.rover().X_WB.translation();
+  run(w, 0.2, 0.2, 10.0);
+  return w.rover().X_WB.translation().x() - p0.x();
+}
+
+TEST(Rover, ClimbsFifteenDegreesAndFailsPastItsTractionLimit) {
+  EXPECT_GT(uphill_progress(15.0), 0.7 * 0.2 * 10.0 * std::cos(15 * M_PI / 180));
+  // tan(40 deg) = 0.84 > the soil's friction 0.70: the rover slips back or stalls
+  EXPECT_LT(uphill_progress(40.0), 0.1);
+}
+
+TEST(World, ARockAheadIsHitAndReportedByItsId) {
+  WorldScenario s = flat();
+  s.world.rocks.explicit_rocks = {{-5.0 + 1.5, 0.0, 0.4, 0.25, false}};
+  World w(s);
+  int hits = 0;
+  for (int i = 0; i < 240 * 15 && hits == 0; ++i) {
+    w.set_tracks(0.2, 0.2);
+    w.step();
+    for (const ContactEvent& c : w.contacts()) {
+      EXPECT_EQ(c.rock_id, 1);
+      EXPECT_NEAR(c.position.x(), -5.0 + 1.5 - 0.2, 0.15);
+      ++hits;
+    }
+  }
+  EXPECT_GT(hits, 0);
+}
+
+TEST(World, DrivingThroughAClearGapReportsNoContact) {
+  WorldScenario s = flat();
+  s.world.rocks.explicit_rocks = {{-3.0, 0.45, 0.4, 0.25, false}, {-3.0, -0.45, 0.4, 0.25, true}};
+  World w(s);
+  for (int i = 0; i < 240 * 25; ++i) {
+    w.set_tracks(0.2, 0.2);
+    w.step();
+    ASSERT_TRUE(w.contacts().empty()) << "t = " << w.time_s();
+  }
+  EXPECT_GT(w.rover().X_WB.translation().x(), -1.0);  // it went through
+}
+
+TEST(World, SameScenarioAndSeedGiveABitIdenticalTrajectory) {
+  WorldScenario s;
+  s.seed = 7;
+  s.world.rocks.k = 0.08;
+  s.rover.start.x_m = -8;
+  World a(s), b(s);
+  for (int i = 0; i < 240 * 60; ++i) {
+    // a varying command: straight, arcs, turns in place
+    const double t = i / 240.0;
+    const double l = 0.2 * std::sin(0.3 * t), r = 0.2 * std::cos(0.2 * t);
+    a.set_tracks(l, r);
+    b.set_tracks(l, r);
+    a.step();
+    b.step();
+    ASSERT_EQ(a.rover().X_WB.matrix(), b.rover().X_WB.matrix()) << "tick " << i;
+  }
+  EXPECT_GT((a.rover().X_WB.translation() - Eigen::Vector3d(-8, 0, 0)).head<2>().norm(), 0.5);
+}
+
+}  // namespace
+}  // namespace roverloop::sim
