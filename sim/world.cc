@@ -55,6 +55,8 @@ World::World(const WorldScenario& sc)
                                                      solver_.get(), config_.get());
   world_->setGravity(btVector3(0, 0, -sc.world.gravity_mps2));
   world_->getSolverInfo().m_numIterations = sc.physics.solver_iterations;
+  // static bodies never move: do not recompute their bounding boxes every step
+  world_->setForceUpdateAllAabbs(false);
 
   // ground: Bullet centres a heightfield on the middle of its height range
   const int n = terrain_.samples();
@@ -70,6 +72,7 @@ World::World(const WorldScenario& sc)
   ground_->setWorldTransform(gt);
   ground_->setFriction(0.8);
   ground_->setUserIndex(0);
+  ground_->setActivationState(ISLAND_SLEEPING);
   world_->addRigidBody(ground_.get());
 
   for (const Rock& r : rocks_) {
@@ -86,6 +89,7 @@ World::World(const WorldScenario& sc)
     body->setWorldTransform(t);
     body->setFriction(0.8);
     body->setUserIndex(r.id);
+    body->setActivationState(ISLAND_SLEEPING);
     world_->addRigidBody(body.get());
     rock_shapes_.push_back(std::move(shape));
     rock_bodies_.push_back(std::move(body));

@@ -3,6 +3,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "sim/random.h"
 
@@ -82,10 +85,42 @@ std::vector<sim::NamedMesh> scene_meshes(const sim::World& w) {
   return out;
 }
 
+// top-down map: terrain height as grey hillshade, rocks as discs (darker = taller), the start
+cv::Mat top_down_map(const sim::World& w, double px_per_m) {
+  const sim::Terrain& t = w.terrain();
+  const int size = static_cast<int>(2 * t.half_size() * px_per_m);
+  cv::Mat map(size, size, CV_8UC3);
+  auto to_px = [&](double x, double y) {
+    return cv::Point(static_cast<int>((x + t.half_size()) * px_per_m),
+                     static_cast<int>((t.half_size() - y) * px_per_m));
+  };
+  for (int r = 0; r < size; ++r)
+    for (int c = 0; c < size; ++c) {
+      const double x = c / px_per_m - t.half_size(), y = t.half_size() - r / px_per_m;
+      const Eigen::Vector3d n = t.normal(x, y);
+      const double shade = std::clamp(0.7 + 1.2 * (n.x() * -0.6 + n.y() * 0.6), 0.0, 1.0);
+      map.at<cv::Vec3b>(r, c) = cv::Vec3b(static_cast<uchar>(90 * shade + 40),
+                                          static_cast<uchar>(109 * shade + 50),
+                                          static_cast<uchar>(167 * shade + 60));
+    }
+  for (const sim::Rock& rk : w.rocks()) {
+    const int g = std::clamp(static_cast<int>(120 - 200 * rk.height_m), 20, 120);
+    cv::circle(map, to_px(rk.base.x(), rk.base.y()),
+               std::max(1, static_cast<int>(0.5 * rk.diameter_m * px_per_m)), cv::Scalar(g, g, g + 10),
+               cv::FILLED, cv::LINE_AA);
+  }
+  const sim::StartPose& s = w.scenario().rover.start;
+  const double yaw = s.yaw_deg * M_PI / 180.0;
+  cv::arrowedLine(map, to_px(s.x_m, s.y_m), to_px(s.x_m + std::cos(yaw), s.y_m + std::sin(yaw)),
+                  cv::Scalar(255, 255, 255), 2, cv::LINE_AA, 0, 0.3);
+  return map;
+}
+
 struct WorldOptions {
   std::string scenario = "scenarios/default.yaml";
   std::vector<std::string> set;
   std::string export_path;
+  std::string map_path;
   bool dump = false;
 };
 
@@ -95,8 +130,19 @@ int run_world(const WorldOptions& o) {
     std::cout << sim::dump_scenario(sc);
     return 0;
   }
-  const sim::World world(sc);
+  std::unique_ptr<sim::World> built;
+  try {
+    built = std::make_unique<sim::World>(sc);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(o.scenario + ": " + e.what());
+  }
+  const sim::World& world = *built;
   print_world(world);
+  if (!o.map_path.empty()) {
+    if (!cv::imwrite(o.map_path, top_down_map(world, 20.0)))
+      throw InputError("--map " + o.map_path + ": cannot write this image (use .png)");
+    std::printf("wrote %s\n", o.map_path.c_str());
+  }
   if (!o.export_path.empty()) {
     try {
       sim::export_meshes(scene_meshes(world), o.export_path);
@@ -148,6 +194,7 @@ void add_world_command(CLI::App& app, int& exit_code) {
   c->add_option("scenario", o->scenario, "scenario file")->capture_default_str();
   c->add_option("--set", o->set, "override a field: path.to.field=value (repeatable)");
   c->add_option("--export", o->export_path, "write the scene (terrain, rocks, rover): .glb .gltf .obj .ply");
+  c->add_option("--map", o->map_path, "write a top-down map of the world (PNG, 20 px/m)");
   c->add_flag("--dump-config", o->dump, "print the fully resolved world and rover sections and exit");
   c->callback([o, &exit_code] { exit_code = run_world(*o); });
 
