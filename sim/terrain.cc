@@ -113,8 +113,8 @@ double Terrain::height(double x, double y) const {
   return h00 + u * (at(i + 1, j) - h00) + v * (h11 - at(i + 1, j));
 }
 
-Eigen::Vector3d Terrain::normal(double x, double y) const {
-  const double e = 0.5 * p_.spacing_m;
+Eigen::Vector3d Terrain::normal(double x, double y, double radius_m) const {
+  const double e = radius_m > 0 ? radius_m : 0.5 * p_.spacing_m;
   const double dx = (height(x + e, y) - height(x - e, y)) / (2 * e);
   const double dy = (height(x, y + e) - height(x, y - e)) / (2 * e);
   return Eigen::Vector3d(-dx, -dy, 1).normalized();

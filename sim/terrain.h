@@ -29,7 +29,8 @@ class Terrain {
 
   // Height at (x, y) on the same triangles Bullet collides with; clamped at the edge.
   double height(double x, double y) const;
-  Eigen::Vector3d normal(double x, double y) const;
+  // Upward unit normal, from height differences over +-radius_m (default: one grid cell).
+  Eigen::Vector3d normal(double x, double y, double radius_m = 0.0) const;
   // RMS slope (deg) of the relief at a baseline, measured along x and y (a check of the model).
   double rms_slope_deg(double baseline_m) const;
 

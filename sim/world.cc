@@ -97,7 +97,7 @@ World::World(const WorldScenario& sc)
 
   // the rover: aligned with the ground at the start, its belly clearance_m above it
   const StartPose& s = sc.rover.start;
-  const Eigen::Vector3d up = terrain_.normal(s.x_m, s.y_m);
+  const Eigen::Vector3d up = terrain_.normal(s.x_m, s.y_m, 0.5 * sc.rover.length_m);  // footprint
   const double yaw = s.yaw_deg * M_PI / 180.0;
   Eigen::Vector3d fwd(std::cos(yaw), std::sin(yaw), 0);
   fwd = (fwd - up * fwd.dot(up)).normalized();

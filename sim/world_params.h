@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "nav/fields.h"
+#include "sim/camera_params.h"
 
 namespace roverloop::sim {
 
@@ -197,6 +198,7 @@ struct WorldScenario {
   WorldParams world;
   RoverParams rover;
   PhysicsParams physics;
+  CameraParams camera;
 };
 template <class V>
 void visit_fields(WorldScenario& p, V& v) {
@@ -205,6 +207,7 @@ void visit_fields(WorldScenario& p, V& v) {
   v.group("world", p.world);
   v.group("rover", p.rover);
   v.group("physics", p.physics);
+  v.group("camera", p.camera);
 }
 
 // Cross-field rules (d_min < d_max, ...); throws ScenarioError-compatible std::invalid_argument.

@@ -8,5 +8,6 @@ namespace roverloop {
 
 void add_replay_command(CLI::App& app, int& exit_code);
 void add_world_command(CLI::App& app, int& exit_code);
+void add_render_command(CLI::App& app, int& exit_code);
 
 }  // namespace roverloop
