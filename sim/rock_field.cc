@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <stdexcept>
 
 #include "sim/random.h"
 
@@ -102,9 +104,37 @@ void make_rock_shape(double d, double h, double buried, bool angular, std::mt199
   rock.angular = angular;
 }
 
+void shape_from_mesh(const Mesh& m, Rock& rock) {
+  Eigen::Vector3f lo = m.vertices[0], hi = m.vertices[0];
+  for (const auto& v : m.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  const Eigen::Vector3f size = (hi - lo).cwiseMax(Eigen::Vector3f::Constant(1e-6f));
+  const Eigen::Vector3f target(static_cast<float>(rock.diameter_m), static_cast<float>(rock.diameter_m),
+                               static_cast<float>(rock.height_m + rock.buried_m));
+  const Eigen::Vector3f scale = target.cwiseQuotient(size);
+  const Eigen::Vector3f centre(0.5f * (lo.x() + hi.x()), 0.5f * (lo.y() + hi.y()), lo.z());
+  rock.mesh = m;
+  for (auto& v : rock.mesh.vertices)
+    v = (v - centre).cwiseProduct(scale) - Eigen::Vector3f(0, 0, static_cast<float>(rock.buried_m));
+  rock.mesh.compute_normals();
+  rock.hull = rock.mesh.vertices;
+}
+
 std::vector<Rock> generate_rocks(const RockParams& p, const Terrain& terrain, const StartPose& start,
                                  uint64_t seed) {
   std::mt19937_64 rng = make_rng(seed, "rocks");
+  std::vector<Mesh> library;
+  if (!p.mesh_library.empty()) {
+    namespace fs = std::filesystem;
+    if (!fs::is_directory(p.mesh_library))
+      throw std::runtime_error("world.rocks.mesh_library: " + p.mesh_library + " is not a folder");
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(p.mesh_library))
+      if (e.is_regular_file() && e.path().extension() != ".mtl") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const fs::path& f : files) library.push_back(load_mesh(f.string()));
+    if (library.empty())
+      throw std::runtime_error("world.rocks.mesh_library: " + p.mesh_library + " holds no mesh file");
+  }
   std::vector<Rock> rocks;
   auto place = [&](Rock& r, double x, double y) {
     r.base = Eigen::Vector3d(x, y, terrain.height(x, y));
@@ -156,6 +186,7 @@ std::vector<Rock> generate_rocks(const RockParams& p, const Terrain& terrain, co
       const double buried = uniform01(rng) * p.burial_max * total;
       const bool angular = uniform01(rng) < p.angular_fraction;
       make_rock_shape(d, total - buried, buried, angular, rng, r);
+      if (!library.empty()) shape_from_mesh(library[rng() % library.size()], r);
       r.yaw_rad = uniform01(rng) * 2 * M_PI;
       place(r, x, y);
       rocks.push_back(std::move(r));

@@ -38,8 +38,12 @@ struct Rock {
 void make_rock_shape(double d, double h, double buried, bool angular, std::mt19937_64& rng,
                      Rock& rock);
 
+// Throws std::runtime_error when p.mesh_library is set and holds no readable mesh.
 std::vector<Rock> generate_rocks(const RockParams& p, const Terrain& terrain, const StartPose& start,
                                  uint64_t seed);
+
+// Replaces a rock's shape by `m` scaled to its diameter and height (base at z = -buried).
+void shape_from_mesh(const Mesh& m, Rock& rock);
 
 // Realised and expected cover per size bin, for `roverloop world` and the tests.
 struct CoverBin {

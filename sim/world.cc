@@ -33,11 +33,17 @@ std::string resolve_asset(const std::string& path) {
   return path;
 }
 
+static RockParams library_resolved(RockParams p) {
+  if (!p.mesh_library.empty()) p.mesh_library = resolve_asset(p.mesh_library);
+  return p;
+}
+
 World::World(const WorldScenario& sc)
     : sc_(sc),
       dt_(1.0 / sc.physics.rate_hz),
       terrain_((check(sc), sc.world.terrain), static_cast<uint64_t>(sc.seed)),
-      rocks_(generate_rocks(sc.world.rocks, terrain_, sc.rover.start, static_cast<uint64_t>(sc.seed))) {
+      rocks_(generate_rocks(library_resolved(sc.world.rocks), terrain_, sc.rover.start,
+                            static_cast<uint64_t>(sc.seed))) {
   const std::string model = resolve_asset(sc.rover.model);
   try {
     rover_mesh_ = load_mesh(model);

@@ -75,6 +75,8 @@ struct RockParams {
   double angular_fraction = 0.33;  // share of angular rocks (DiMaggio et al.)
   double min_spacing_m = 0.0;   // hard-core distance between rock edges; 0 = Poisson
   double clear_radius_m = 1.0;  // no random rock within this of the rover's start
+  std::string mesh_library;     // folder of rock meshes (OBJ, glTF, PLY) to draw shapes from,
+                                // scaled to each rock; "" = procedural shapes
   std::vector<ExplicitRock> explicit_rocks;
 };
 template <class V>
@@ -89,6 +91,8 @@ void visit_fields(RockParams& p, V& v) {
   v.field({"angular_fraction", 0, 1, "", "share of angular rocks"}, p.angular_fraction);
   v.field({"min_spacing_m", 0, 10, "m", "minimum gap between rock edges"}, p.min_spacing_m);
   v.field({"clear_radius_m", 0, 100, "m", "rock-free radius around the start"}, p.clear_radius_m);
+  v.field({"mesh_library", 0, 0, "", "folder of rock meshes (e.g. assets/rocks); empty: procedural"},
+          p.mesh_library);
   v.list("explicit", p.explicit_rocks);
 }
 

@@ -54,7 +54,7 @@ int run_render(const RenderOptions& o) {
   try {
     world = std::make_unique<sim::World>(sc);
     cam = std::make_unique<sim::Renderer>(sc.camera, *world, static_cast<uint64_t>(sc.seed));
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::exception& e) {  // bad parameters, unreadable assets, no OSMesa
     throw InputError(o.scenario + ": " + e.what());
   }
   std::printf("GL: %s\n", cam->gl_info().c_str());

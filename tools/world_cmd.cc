@@ -133,7 +133,7 @@ int run_world(const WorldOptions& o) {
   std::unique_ptr<sim::World> built;
   try {
     built = std::make_unique<sim::World>(sc);
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::exception& e) {  // bad parameters, unreadable assets, no OSMesa
     throw InputError(o.scenario + ": " + e.what());
   }
   const sim::World& world = *built;

@@ -123,15 +123,23 @@ long status_kb(const char* file, const char* key) {
   return total;
 }
 
+// frames are rendered one at a time (not held), so the figures are the navigator's and the
+// process's own, as in a replay that reads frames from disk
 int memory_report() {
+  synth::Scene s;
+  s.velocity_m_per_frame = {0.0, 0.0, 0.03};
+  s.planes.push_back({4.0, {}, 120.0, 4});
+  const synth::SceneRenderer r(s);
   nav::Navigator n(nav::NavParams{});
-  for (int i = 0; i < 1000; ++i) n.step({frames()[i % frames().size()], i / 7.0, std::nullopt});
+  for (int i = 0; i < 1000; ++i) {
+    const int k = i % 118, f = k < 60 ? k : 118 - k;  // ping-pong over 60 frames of motion
+    n.step({r.render(f), i / 7.0, std::nullopt});
+  }
   const long hwm = status_kb("/proc/self/status", "VmHWM:");
   const long rss = status_kb("/proc/self/status", "VmRSS:");
   const long priv = status_kb("/proc/self/smaps_rollup", "Private_Clean:") +
                     status_kb("/proc/self/smaps_rollup", "Private_Dirty:");
-  std::printf("| replay of 1000 frames (352x280, frames held in memory: %.1f MB) | value |\n",
-              frames().size() * 352.0 * 280 / 1e6);
+  std::printf("| navigator on 1000 frames rendered one at a time (352x280) | value |\n");
   std::printf("|---|---|\n| peak RSS | %.1f MB |\n| RSS at the end | %.1f MB |\n", hwm / 1024.0,
               rss / 1024.0);
   std::printf("| private (RSS minus shared pages) | %.1f MB |\n", priv / 1024.0);

@@ -68,5 +68,23 @@ TEST(RockField, SpacingClearZoneAndShapes) {
   }
 }
 
+TEST(RockField, ShapesFromTheShippedMeshLibrary) {
+  TerrainParams tp;
+  tp.size_m = 12.0;
+  const Terrain terrain(tp, 1);
+  RockParams rp;
+  rp.mesh_library = std::string(ROVERLOOP_SOURCE_DIR) + "/assets/rocks";
+  const auto rocks = generate_rocks(rp, terrain, StartPose{}, 5);
+  ASSERT_GT(rocks.size(), 20u);
+  for (const Rock& r : rocks) {
+    Eigen::Vector3f lo = r.mesh.vertices[0], hi = lo;
+    for (const auto& v : r.mesh.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+    EXPECT_NEAR(hi.z(), r.height_m, 1e-4);
+    EXPECT_NEAR(hi.x() - lo.x(), r.diameter_m, 1e-4);
+  }
+  rp.mesh_library = "/nonexistent";
+  EXPECT_THROW(generate_rocks(rp, terrain, StartPose{}, 5), std::runtime_error);
+}
+
 }  // namespace
 }  // namespace roverloop::sim
