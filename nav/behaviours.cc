@@ -15,11 +15,13 @@ const char* to_string(Behaviour b) {
   return "?";
 }
 
-ObstacleAvoidance::ObstacleAvoidance(const AvoidParams& p) : p_(p) {
-  check_ranges(p_, "avoid");
-  if (p_.roi_top >= p_.roi_bottom)
-    throw std::invalid_argument("avoid.roi_top must be smaller than avoid.roi_bottom");
+void check(const AvoidParams& p, const std::string& prefix) {
+  check_ranges(p, prefix);
+  if (p.roi_top >= p.roi_bottom)
+    throw std::invalid_argument(prefix + ".roi_top must be smaller than " + prefix + ".roi_bottom");
 }
+
+ObstacleAvoidance::ObstacleAvoidance(const AvoidParams& p) : p_(p) { check(p_); }
 
 void ObstacleAvoidance::update(const std::vector<ClusterView>& clusters, int height,
                                AvoidState& s) const {

@@ -77,6 +77,10 @@ void visit_fields(TargetParams& p, V& v) {
           p.edge_margin_px);
 }
 
+// Throws std::invalid_argument naming the field when a value is out of range or
+// roi_top >= roi_bottom.
+void check(const AvoidParams& p, const std::string& prefix = "avoid");
+
 // Per-cluster facts the avoidance behaviour reads.
 struct ClusterView {
   cv::Point2f centroid;

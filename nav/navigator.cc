@@ -9,8 +9,7 @@ void check(const NavParams& p, const std::string& prefix) {
   check_ranges(p, prefix);
   check(p.corners, prefix + ".corners");
   check(p.lk, prefix + ".lk");
-  if (p.avoid.roi_top >= p.avoid.roi_bottom)
-    throw std::invalid_argument(prefix + ".avoid.roi_top must be smaller than roi_bottom");
+  check(p.avoid, prefix + ".avoid");
 }
 
 static NavParams checked(const NavParams& p) {

@@ -24,6 +24,15 @@ void Mesh::compute_normals() {
   }
 }
 
+void append_transformed(Mesh& dst, const Mesh& src, const Eigen::Isometry3f& X) {
+  const uint32_t base = static_cast<uint32_t>(dst.vertices.size());
+  for (size_t i = 0; i < src.vertices.size(); ++i) {
+    dst.vertices.push_back(X * src.vertices[i]);
+    dst.normals.push_back(X.linear() * (i < src.normals.size() ? src.normals[i] : Eigen::Vector3f::UnitZ()));
+  }
+  for (uint32_t i : src.indices) dst.indices.push_back(base + i);
+}
+
 void append_box(Mesh& m, const Eigen::Vector3f& c, const Eigen::Vector3f& h) {
   for (int axis = 0; axis < 3; ++axis)
     for (int sign = -1; sign <= 1; sign += 2) {

@@ -17,6 +17,9 @@ struct Mesh {
   void compute_normals();  // area-weighted vertex normals
 };
 
+// Appends `src` moved by X (vertices and normals) to `dst`.
+void append_transformed(Mesh& dst, const Mesh& src, const Eigen::Isometry3f& X);
+
 // An axis-aligned box (flat-shaded), appended to `m`.
 void append_box(Mesh& m, const Eigen::Vector3f& centre, const Eigen::Vector3f& half);
 

@@ -197,14 +197,8 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
   Mesh rocks;
   std::vector<float> ids;
   for (const Rock& r : world.rocks()) {
-    const Eigen::Isometry3f X = world.rock_pose(r).cast<float>();
-    const uint32_t base = static_cast<uint32_t>(rocks.vertices.size());
-    for (size_t i = 0; i < r.mesh.vertices.size(); ++i) {
-      rocks.vertices.push_back(X * r.mesh.vertices[i]);
-      rocks.normals.push_back(X.linear() * r.mesh.normals[i]);
-      ids.push_back(static_cast<float>(r.id));
-    }
-    for (uint32_t i : r.mesh.indices) rocks.indices.push_back(base + i);
+    append_transformed(rocks, r.mesh, world.rock_pose(r).cast<float>());
+    ids.resize(rocks.vertices.size(), static_cast<float>(r.id));
   }
   if (!rocks.indices.empty()) gl_->rocks = upload(rocks, 0.f, &ids, {0.373f, 0.341f, 0.357f});
   gl_->rover = upload(world.rover_mesh(), static_cast<float>(kRoverId), nullptr, {0.8f, 0.8f, 0.78f});

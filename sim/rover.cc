@@ -135,7 +135,7 @@ void Rover::update_state(double dt, double time_s) {
   while (history_.size() > 2 && history_[1].first <= time_s - p_.stuck_time_s) history_.pop_front();
   s_.stuck = commanded && history_.front().first <= time_s - p_.stuck_time_s + 1e-9 &&
              (pos - history_.front().second).norm() < p_.stuck_progress_m &&
-             std::fabs(s_.omega_W.z()) < 0.05;
+             std::fabs(s_.omega_W.z()) < p_.stuck_turn_radps;
 }
 
 }  // namespace roverloop::sim

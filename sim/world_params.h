@@ -153,8 +153,9 @@ struct RoverParams {
   double suspension_damping = 0.7;  // damping ratio
   double gyro_noise_radps = 0.0;    // white noise on the yaw-rate reading (std dev)
   double tip_limit_deg = 40.0;  // roll or pitch past this: tipped
-  double stuck_time_s = 6.0;    // commanded motion with less than stuck_progress_m ...
-  double stuck_progress_m = 0.03;  // ... of travel in stuck_time_s: stuck
+  double stuck_time_s = 6.0;    // motion commanded for stuck_time_s, less than stuck_progress_m
+  double stuck_progress_m = 0.03;  // travelled and not turning (|yaw rate| < stuck_turn_radps)
+  double stuck_turn_radps = 0.05;
   std::string model = "assets/rover.obj";  // visual model (assimp), relative to the repository
   TractionParams traction;
   StartPose start;
@@ -179,6 +180,8 @@ void visit_fields(RoverParams& p, V& v) {
           p.tip_limit_deg);
   v.field({"stuck_time_s", 0.5, 600, "s", "window of the stuck test"}, p.stuck_time_s);
   v.field({"stuck_progress_m", 0, 10, "m", "least travel in the window"}, p.stuck_progress_m);
+  v.field({"stuck_turn_radps", 0, 10, "rad/s", "a rover turning faster than this is not stuck"},
+          p.stuck_turn_radps);
   v.field({"model", 0, 0, "", "visual model file (OBJ, glTF, PLY) loaded with assimp"}, p.model);
   v.group("traction", p.traction);
   v.group("start", p.start);

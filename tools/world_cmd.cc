@@ -64,23 +64,10 @@ std::vector<sim::NamedMesh> scene_meshes(const sim::World& w) {
   std::vector<sim::NamedMesh> out;
   out.push_back({"terrain", w.terrain().mesh(1), {0.65f, 0.43f, 0.35f}});
   sim::Mesh rocks;
-  for (const sim::Rock& r : w.rocks()) {
-    const Eigen::Isometry3f X = w.rock_pose(r).cast<float>();
-    const uint32_t base = static_cast<uint32_t>(rocks.vertices.size());
-    for (size_t i = 0; i < r.mesh.vertices.size(); ++i) {
-      rocks.vertices.push_back(X * r.mesh.vertices[i]);
-      rocks.normals.push_back(X.linear() * r.mesh.normals[i]);
-    }
-    for (uint32_t i : r.mesh.indices) rocks.indices.push_back(base + i);
-  }
+  for (const sim::Rock& r : w.rocks()) sim::append_transformed(rocks, r.mesh, w.rock_pose(r).cast<float>());
   if (!rocks.indices.empty()) out.push_back({"rocks", rocks, {0.37f, 0.34f, 0.36f}});
   sim::Mesh rover;
-  const Eigen::Isometry3f X = w.rover().X_WB.cast<float>();
-  for (size_t i = 0; i < w.rover_mesh().vertices.size(); ++i) {
-    rover.vertices.push_back(X * w.rover_mesh().vertices[i]);
-    rover.normals.push_back(X.linear() * w.rover_mesh().normals[i]);
-  }
-  rover.indices = w.rover_mesh().indices;
+  sim::append_transformed(rover, w.rover_mesh(), w.rover().X_WB.cast<float>());
   out.push_back({"rover", rover, {0.85f, 0.85f, 0.8f}});
   return out;
 }

@@ -5,15 +5,13 @@
 
 #include <cstdlib>
 
+#include "test_scenarios.h"
+
 namespace roverloop::sim {
 namespace {
 
 WorldScenario rock_ahead() {
-  WorldScenario s;
-  s.world.rocks.random = false;
-  s.world.terrain.rms_slope_deg = 0.0;
-  s.world.terrain.size_m = 20.0;
-  s.rover.start.x_m = -5.0;
+  WorldScenario s = testing_scenarios::flat();
   s.world.rocks.explicit_rocks = {{-5.0 + 2.5, 0.3, 0.3, 0.2, false}};
   return s;
 }

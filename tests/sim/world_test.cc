@@ -4,17 +4,12 @@
 
 #include <cmath>
 
+#include "test_scenarios.h"
+
 namespace roverloop::sim {
 namespace {
 
-WorldScenario flat() {
-  WorldScenario s;
-  s.world.rocks.random = false;
-  s.world.terrain.rms_slope_deg = 0.0;
-  s.world.terrain.size_m = 20.0;
-  s.rover.start.x_m = -5.0;
-  return s;
-}
+using testing_scenarios::flat;
 
 void run(World& w, double l, double r, double seconds) {
   const int n = static_cast<int>(std::lround(seconds / w.dt()));
