@@ -7,10 +7,14 @@ namespace roverloop::nav {
 
 const char* to_string(Behaviour b) {
   switch (b) {
-    case Behaviour::kCruise: return "cruise";
-    case Behaviour::kAvoid: return "avoid";
-    case Behaviour::kTrack: return "track";
-    case Behaviour::kStop: return "stop";
+    case Behaviour::kCruise:
+      return "cruise";
+    case Behaviour::kAvoid:
+      return "avoid";
+    case Behaviour::kTrack:
+      return "track";
+    case Behaviour::kStop:
+      return "stop";
   }
   return "?";
 }
@@ -61,9 +65,8 @@ Command ObstacleAvoidance::command(const AvoidState& s) const {
 
 TargetTracking::TargetTracking(const TargetParams& p) : p_(p) { check_ranges(p_, "target"); }
 
-void TargetTracking::update(const std::vector<FlowVector>& flow, const FoeResult& foe,
-                            double ref_x, double dt_s, const cv::Size& image,
-                            TargetState& s) const {
+void TargetTracking::update(const std::vector<FlowVector>& flow, const FoeResult& foe, double ref_x,
+                            double dt_s, const cv::Size& image, TargetState& s) const {
   if (!s.designated || s.reached) return;
   const float m = static_cast<float>(p_.edge_margin_px);
   if (s.tracked && (s.position.x < m || s.position.y < m ||
@@ -106,8 +109,8 @@ void TargetTracking::update(const std::vector<FlowVector>& flow, const FoeResult
     }
   }
   if (have_rate) {
-    s.rate_per_frame = s.rate_init ? p_.ttc_smoothing * rate + (1 - p_.ttc_smoothing) * s.rate_per_frame
-                                   : rate;
+    s.rate_per_frame =
+        s.rate_init ? p_.ttc_smoothing * rate + (1 - p_.ttc_smoothing) * s.rate_per_frame : rate;
     s.rate_init = true;
   }
   s.ttc_ok = s.rate_init && s.rate_per_frame > 0 && dt_s > 0;

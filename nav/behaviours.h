@@ -48,15 +48,15 @@ void visit_fields(AvoidParams& p, V& v) {
 }
 
 struct TargetParams {
-  double window_px = 20.0;         // half-width of the window around the FOE kept for the target
-  double turn_gain_per_px = 0.01;  // turn command per pixel of offset outside the window
-  double forward = 1.0;            // forward command while tracking
-  double stop_ttc_s = 3.0;         // the target is reached when its TTC falls under this
-  int confirm_frames = 2;          // ... for this many frames in a row
-  double support_radius_px = 30.0; // features this close to the target measure its expansion
-  int min_support = 3;             // fewer support features: TTC from the FOE instead
-  double ttc_smoothing = 0.5;      // weight of the newest expansion rate (exponential average)
-  int edge_margin_px = 4;          // lost when the target comes this close to the image edge
+  double window_px = 20.0;          // half-width of the window around the FOE kept for the target
+  double turn_gain_per_px = 0.01;   // turn command per pixel of offset outside the window
+  double forward = 1.0;             // forward command while tracking
+  double stop_ttc_s = 3.0;          // the target is reached when its TTC falls under this
+  int confirm_frames = 2;           // ... for this many frames in a row
+  double support_radius_px = 30.0;  // features this close to the target measure its expansion
+  int min_support = 3;              // fewer support features: TTC from the FOE instead
+  double ttc_smoothing = 0.5;       // weight of the newest expansion rate (exponential average)
+  int edge_margin_px = 4;           // lost when the target comes this close to the image edge
 };
 
 template <class V>
@@ -85,16 +85,16 @@ void check(const AvoidParams& p, const std::string& prefix = "avoid");
 struct ClusterView {
   cv::Point2f centroid;
   int members = 0;
-  int left = 0;   // members left of the reference column
+  int left = 0;  // members left of the reference column
   int right = 0;
   ClusterTtc ttc;
 };
 
 struct AvoidState {
   bool active = false;
-  int direction = 0;     // +1 turn left, -1 turn right
-  int trigger = -1;      // index of the triggering cluster this frame, -1 for none
-  int hold_left = 0;     // frames of hold remaining
+  int direction = 0;  // +1 turn left, -1 turn right
+  int trigger = -1;   // index of the triggering cluster this frame, -1 for none
+  int hold_left = 0;  // frames of hold remaining
   float trigger_ttc_s = 0.f;
 };
 
@@ -123,7 +123,7 @@ struct TargetState {
   double rate_per_frame = 0;  // smoothed expansion rate (1 / TTC in frames)
   bool rate_init = false;
   int under_frames = 0;
-  double offset_px = 0.0;     // horizontal offset from the reference column
+  double offset_px = 0.0;  // horizontal offset from the reference column
 };
 
 class TargetTracking {
@@ -131,8 +131,8 @@ class TargetTracking {
   explicit TargetTracking(const TargetParams& p);
   // After the target point was tracked to `state.position` (or failed: `tracked` false),
   // measures its TTC from the expansion of nearby flow, or from the FOE, and sets `reached`.
-  void update(const std::vector<FlowVector>& flow, const FoeResult& foe, double ref_x,
-              double dt_s, const cv::Size& image, TargetState& state) const;
+  void update(const std::vector<FlowVector>& flow, const FoeResult& foe, double ref_x, double dt_s,
+              const cv::Size& image, TargetState& state) const;
   Command command(const TargetState& s) const;
   const TargetParams& params() const { return p_; }
 

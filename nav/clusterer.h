@@ -16,8 +16,8 @@
 namespace roverloop::nav {
 
 struct ClusterParams {
-  int clusters = 8;          // the paper's value
-  int max_iterations = 20;   // Lloyd iterations at most; stops earlier when no label changes
+  int clusters = 8;         // the paper's value
+  int max_iterations = 20;  // Lloyd iterations at most; stops earlier when no label changes
 };
 
 template <class V>

@@ -122,8 +122,8 @@ void CornerDetector::detect(const cv::Mat& gray, CornerResult& out,
     const float* e = eig_.ptr<float>(y);
     for (int x = border; x < w - border; ++x) max_v = std::max(max_v, e[x]);
   }
-  const float thr =
-      std::max(static_cast<float>(p_.noise_threshold), static_cast<float>(p_.quality_level) * max_v);
+  const float thr = std::max(static_cast<float>(p_.noise_threshold),
+                             static_cast<float>(p_.quality_level) * max_v);
   out.max_response = max_v;
   out.threshold = thr;
   if (max_v <= 0.f || max_v < static_cast<float>(p_.noise_threshold)) return;

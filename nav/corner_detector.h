@@ -28,7 +28,8 @@ template <class V>
 void visit_fields(CornerParams& p, V& v) {
   v.field({"max_corners", 1, 5000, "", "most corners kept per detection (paper: 150)"},
           p.max_corners);
-  v.field({"quality_level", 0.001, 1, "", "fraction of the strongest min-eigenvalue (paper: 0.05-0.10)"},
+  v.field({"quality_level", 0.001, 1, "",
+           "fraction of the strongest min-eigenvalue (paper: 0.05-0.10)"},
           p.quality_level);
   v.field({"noise_threshold", 0, 1, "(grey/255/px)^2", "absolute floor on the min eigenvalue"},
           p.noise_threshold);
@@ -68,8 +69,8 @@ class CornerDetector {
   void eigen_map(const cv::Mat& gray);
 
   CornerParams p_;
-  cv::Mat ixx_, ixy_, iyy_;  // gradient products (CV_32F)
-  cv::Mat eig_;              // min eigenvalue map (CV_32F)
+  cv::Mat ixx_, ixy_, iyy_;                      // gradient products (CV_32F)
+  cv::Mat eig_;                                  // min eigenvalue map (CV_32F)
   std::vector<float> col_xx_, col_xy_, col_yy_;  // running column sums
   struct Candidate {
     float value;

@@ -8,10 +8,14 @@ namespace roverloop::nav {
 
 const char* to_string(FoeStatus s) {
   switch (s) {
-    case FoeStatus::kOk: return "ok";
-    case FoeStatus::kTooFewVectors: return "too_few_vectors";
-    case FoeStatus::kNoMotion: return "no_motion";
-    case FoeStatus::kNearParallel: return "near_parallel";
+    case FoeStatus::kOk:
+      return "ok";
+    case FoeStatus::kTooFewVectors:
+      return "too_few_vectors";
+    case FoeStatus::kNoMotion:
+      return "no_motion";
+    case FoeStatus::kNearParallel:
+      return "near_parallel";
   }
   return "?";
 }

@@ -16,13 +16,13 @@
 namespace roverloop::nav {
 
 struct FoeParams {
-  double min_flow_px = 0.3;       // shorter vectors carry no direction; DOMAIN.md: ~0.3 px
-  int min_vectors = 6;            // fewer usable vectors: degenerate
-  double min_conditioning = 0.02; // smaller / larger eigenvalue of A^T A below this: the lines
-                                  // are near-parallel (pure rotation or sideways motion)
-  int trim_iterations = 3;        // refits after dropping outliers
-  double trim_factor = 3.0;       // outlier: distance > trim_factor * median distance ...
-  double trim_min_px = 1.0;       // ... and > trim_min_px
+  double min_flow_px = 0.3;        // shorter vectors carry no direction; DOMAIN.md: ~0.3 px
+  int min_vectors = 6;             // fewer usable vectors: degenerate
+  double min_conditioning = 0.02;  // smaller / larger eigenvalue of A^T A below this: the lines
+                                   // are near-parallel (pure rotation or sideways motion)
+  int trim_iterations = 3;         // refits after dropping outliers
+  double trim_factor = 3.0;        // outlier: distance > trim_factor * median distance ...
+  double trim_min_px = 1.0;        // ... and > trim_min_px
 };
 
 template <class V>
@@ -41,14 +41,14 @@ enum class FoeStatus { kOk, kTooFewVectors, kNoMotion, kNearParallel };
 const char* to_string(FoeStatus s);
 
 struct FoeResult {
-  cv::Point2f foe{0.f, 0.f};   // pixels; may lie outside the image
+  cv::Point2f foe{0.f, 0.f};  // pixels; may lie outside the image
   bool ok = false;
   FoeStatus status = FoeStatus::kTooFewVectors;
-  double residual_px = 0.0;    // RMS point-to-line distance over the vectors used
-  int vectors_in = 0;          // vectors offered
-  int vectors_used = 0;        // vectors in the final fit (long enough, not trimmed)
-  bool expanding = true;       // flow points away from the FOE (forward motion)
-  double conditioning = 0.0;   // smaller / larger eigenvalue of the normal matrix
+  double residual_px = 0.0;   // RMS point-to-line distance over the vectors used
+  int vectors_in = 0;         // vectors offered
+  int vectors_used = 0;       // vectors in the final fit (long enough, not trimmed)
+  bool expanding = true;      // flow points away from the FOE (forward motion)
+  double conditioning = 0.0;  // smaller / larger eigenvalue of the normal matrix
 };
 
 // Flow vectors as (previous position, current position) pairs.

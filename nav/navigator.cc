@@ -158,8 +158,8 @@ const Decision& Navigator::step(const Frame& frame) {
   }
   d.clusters.resize(views_.size());
   for (size_t c = 0; c < views_.size(); ++c)
-    d.clusters[c] = {views_[c].centroid, views_[c].members, views_[c].left, views_[c].right,
-                     views_[c].ttc, static_cast<int>(c) == d.avoid.trigger};
+    d.clusters[c] = {views_[c].centroid, views_[c].members, views_[c].left,
+                     views_[c].right,    views_[c].ttc,     static_cast<int>(c) == d.avoid.trigger};
   d.times.decide_us = us_since(t0);
 
   // keep the tracked features; top up with new corners when too few remain
@@ -180,7 +180,8 @@ void Navigator::redetect(const cv::Mat& gray) {
   const int max = p_.corners.max_corners;
   // a tracked target with too little support around it asks for new corners too
   const TargetState& tg = d_.target;
-  const bool starved = tg.designated && tg.tracked && !tg.reached && tg.support < p_.target.min_support;
+  const bool starved =
+      tg.designated && tg.tracked && !tg.reached && tg.support < p_.target.min_support;
   if (!starved && static_cast<double>(features_.size()) >= p_.redetect_fraction * max) return;
   if (static_cast<int>(features_.size()) >= max) return;
   detector_.detect(gray, detected_, features_, max - static_cast<int>(features_.size()));

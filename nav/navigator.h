@@ -81,7 +81,7 @@ struct Decision {
   double dt_s = 0.0;  // interval from the previous frame; 0 on the first
   Behaviour behaviour = Behaviour::kCruise;
   Command command;
-  const char* reason = "";  // why this behaviour, in words
+  const char* reason = "";           // why this behaviour, in words
   std::vector<cv::Point2f> corners;  // the feature set after this frame's top-up
   int new_corners = 0;               // corners detected this frame
   std::vector<FlowVector> flow;      // features tracked from the previous frame

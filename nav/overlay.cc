@@ -7,13 +7,12 @@ namespace roverloop::nav {
 
 cv::Scalar cluster_colour(int i) {
   static const cv::Scalar kColours[] = {
-      {255, 80, 80},  {80, 255, 80},  {80, 80, 255},   {255, 255, 60}, {255, 60, 255},
-      {60, 255, 255}, {255, 160, 40}, {160, 40, 255},  {40, 255, 160}, {200, 200, 200}};
+      {255, 80, 80},  {80, 255, 80},  {80, 80, 255},  {255, 255, 60}, {255, 60, 255},
+      {60, 255, 255}, {255, 160, 40}, {160, 40, 255}, {40, 255, 160}, {200, 200, 200}};
   return kColours[i % (sizeof(kColours) / sizeof(kColours[0]))];
 }
 
-void draw_overlay(const cv::Mat& image, const Decision& d, cv::Mat& out,
-                  const OverlayStyle& st) {
+void draw_overlay(const cv::Mat& image, const Decision& d, cv::Mat& out, const OverlayStyle& st) {
   cv::Mat bgr;
   if (image.channels() == 1)
     cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
@@ -69,7 +68,8 @@ void draw_overlay(const cv::Mat& image, const Decision& d, cv::Mat& out,
   cv::putText(out, buf, {4, 16}, font, 0.45, bcol, 1, cv::LINE_AA);
   // turn arrow at the bottom centre
   const cv::Point base(out.cols / 2, out.rows - 12);
-  const cv::Point tip = base + cv::Point(cvRound(-d.command.turn * 60), -cvRound(d.command.forward * 40));
+  const cv::Point tip =
+      base + cv::Point(cvRound(-d.command.turn * 60), -cvRound(d.command.forward * 40));
   cv::arrowedLine(out, base, tip, bcol, 3, cv::LINE_AA, 0, 0.3);
 }
 

@@ -9,8 +9,8 @@
 namespace roverloop::nav {
 
 struct OverlayStyle {
-  int scale = 2;             // output pixels per input pixel (text needs room)
-  double flow_gain = 3.0;    // flow vectors are drawn this many times longer
+  int scale = 2;           // output pixels per input pixel (text needs room)
+  double flow_gain = 3.0;  // flow vectors are drawn this many times longer
 };
 
 // `image` is the frame the decision was made on (gray or BGR); `out` receives a BGR image.

@@ -13,10 +13,14 @@ void check(const LkParams& p, const std::string& prefix) {
 
 const char* to_string(TrackStatus s) {
   switch (s) {
-    case TrackStatus::kOk: return "ok";
-    case TrackStatus::kOutOfImage: return "out_of_image";
-    case TrackStatus::kNoTexture: return "no_texture";
-    case TrackStatus::kHighError: return "high_error";
+    case TrackStatus::kOk:
+      return "ok";
+    case TrackStatus::kOutOfImage:
+      return "out_of_image";
+    case TrackStatus::kNoTexture:
+      return "no_texture";
+    case TrackStatus::kHighError:
+      return "high_error";
   }
   return "?";
 }
@@ -246,8 +250,8 @@ void PyramidLk::track(const Pyramid& prev, const Pyramid& cur, const std::vector
     }
     to[k] = from[k] + g;
     const cv::Size full = cur.size(0);
-    if (st == TrackStatus::kOk && (to[k].x < 0 || to[k].y < 0 || to[k].x > full.width - 1 ||
-                                   to[k].y > full.height - 1))
+    if (st == TrackStatus::kOk &&
+        (to[k].x < 0 || to[k].y < 0 || to[k].x > full.width - 1 || to[k].y > full.height - 1))
       st = TrackStatus::kOutOfImage;
     if (st == TrackStatus::kOk && err > static_cast<float>(p_.max_error))
       st = TrackStatus::kHighError;

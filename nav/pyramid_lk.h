@@ -13,13 +13,13 @@
 namespace roverloop::nav {
 
 struct LkParams {
-  int window_px = 13;          // side of the tracking window (odd)
-  int max_level = 3;           // pyramid levels above the full image (OpenCV's maxLevel)
-  int max_iterations = 20;     // Gauss–Newton iterations per level at most
-  double epsilon_px = 0.01;    // stop iterating when the update is smaller than this
-  double min_eigen = 0.05;     // lost when the window's mean gradient covariance has a smaller
-                               // eigenvalue than this, (grey/px)^2: a window without texture
-  double max_error = 20.0;     // lost when the mean absolute residual exceeds this, grey levels
+  int window_px = 13;        // side of the tracking window (odd)
+  int max_level = 3;         // pyramid levels above the full image (OpenCV's maxLevel)
+  int max_iterations = 20;   // Gauss–Newton iterations per level at most
+  double epsilon_px = 0.01;  // stop iterating when the update is smaller than this
+  double min_eigen = 0.05;   // lost when the window's mean gradient covariance has a smaller
+                             // eigenvalue than this, (grey/px)^2: a window without texture
+  double max_error = 20.0;   // lost when the mean absolute residual exceeds this, grey levels
 };
 
 template <class V>

@@ -37,11 +37,11 @@ struct FeatureTtc {
 };
 
 struct ClusterTtc {
-  float value_s = 0.f;      // the cluster's TTC: median_s or mean_s (TtcParams::cluster_median)
-  float mean_s = 0.f;       // mean TTC of the features with one, seconds (the paper's average)
-  float median_s = 0.f;     // their median
-  int count = 0;            // features with a TTC
-  bool ok = false;          // count >= min_cluster_features
+  float value_s = 0.f;   // the cluster's TTC: median_s or mean_s (TtcParams::cluster_median)
+  float mean_s = 0.f;    // mean TTC of the features with one, seconds (the paper's average)
+  float median_s = 0.f;  // their median
+  int count = 0;         // features with a TTC
+  bool ok = false;       // count >= min_cluster_features
 };
 
 // TTC of every flow vector. dt_s <= 0 (no frame interval) or a failed FOE give none.

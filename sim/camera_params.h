@@ -10,11 +10,11 @@ struct CameraParams {
   double hfov_deg = 50.0;               // DOMAIN.md 4: fx = fy ~377 px at 352 px
   double fps = 7.0;                     // the paper's measured rate
   double mount_x_m = 0.13, mount_y_m = 0.0, mount_z_m = 0.16;  // in the chassis frame (centre)
-  double tilt_deg = 12.0;               // down from the chassis x axis
-  double sun_azimuth_deg = 135.0;       // from +x, counter-clockwise
+  double tilt_deg = 12.0;                                      // down from the chassis x axis
+  double sun_azimuth_deg = 135.0;                              // from +x, counter-clockwise
   double sun_elevation_deg = 35.0;
-  double haze_optical_depth = 0.5;      // DOMAIN.md 3: 0.3-1; extinction exp(-tau d / 100 m)
-  double read_noise_grey = 1.5;         // Gaussian read noise, grey levels (seeded)
+  double haze_optical_depth = 0.5;  // DOMAIN.md 3: 0.3-1; extinction exp(-tau d / 100 m)
+  double read_noise_grey = 1.5;     // Gaussian read noise, grey levels (seeded)
   double near_m = 0.05, far_m = 60.0;
 };
 template <class V>

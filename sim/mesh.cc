@@ -1,9 +1,10 @@
 #include "sim/mesh.h"
 
-#include <assimp/Exporter.hpp>
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
 #include <filesystem>
 #include <stdexcept>
 
@@ -28,7 +29,8 @@ void append_transformed(Mesh& dst, const Mesh& src, const Eigen::Isometry3f& X) 
   const uint32_t base = static_cast<uint32_t>(dst.vertices.size());
   for (size_t i = 0; i < src.vertices.size(); ++i) {
     dst.vertices.push_back(X * src.vertices[i]);
-    dst.normals.push_back(X.linear() * (i < src.normals.size() ? src.normals[i] : Eigen::Vector3f::UnitZ()));
+    dst.normals.push_back(X.linear() *
+                          (i < src.normals.size() ? src.normals[i] : Eigen::Vector3f::UnitZ()));
   }
   for (uint32_t i : src.indices) dst.indices.push_back(base + i);
 }
@@ -59,9 +61,9 @@ void append_box(Mesh& m, const Eigen::Vector3f& c, const Eigen::Vector3f& h) {
 Mesh load_mesh(const std::string& path) {
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such mesh file");
   Assimp::Importer imp;
-  const aiScene* scene = imp.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                                aiProcess_GenSmoothNormals |
-                                                aiProcess_PreTransformVertices);
+  const aiScene* scene =
+      imp.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                             aiProcess_GenSmoothNormals | aiProcess_PreTransformVertices);
   if (!scene || !scene->mRootNode || scene->mNumMeshes == 0)
     throw std::runtime_error(path + ": assimp cannot read a mesh from it (" +
                              std::string(imp.GetErrorString()) + ")");
@@ -71,9 +73,10 @@ Mesh load_mesh(const std::string& path) {
     const uint32_t base = static_cast<uint32_t>(m.vertices.size());
     for (unsigned v = 0; v < am->mNumVertices; ++v) {
       m.vertices.emplace_back(am->mVertices[v].x, am->mVertices[v].y, am->mVertices[v].z);
-      m.normals.emplace_back(am->HasNormals() ? Eigen::Vector3f(am->mNormals[v].x, am->mNormals[v].y,
-                                                                am->mNormals[v].z)
-                                              : Eigen::Vector3f(0, 0, 1));
+      m.normals.emplace_back(
+          am->HasNormals()
+              ? Eigen::Vector3f(am->mNormals[v].x, am->mNormals[v].y, am->mNormals[v].z)
+              : Eigen::Vector3f(0, 0, 1));
     }
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       if (am->mFaces[f].mNumIndices != 3) continue;  // points and lines
@@ -128,8 +131,8 @@ void export_meshes(const std::vector<NamedMesh>& meshes, const std::string& path
     m->mFaces = new aiFace[m->mNumFaces];
     for (unsigned f = 0; f < m->mNumFaces; ++f) {
       m->mFaces[f].mNumIndices = 3;
-      m->mFaces[f].mIndices = new unsigned[3]{src.indices[3 * f], src.indices[3 * f + 1],
-                                              src.indices[3 * f + 2]};
+      m->mFaces[f].mIndices =
+          new unsigned[3]{src.indices[3 * f], src.indices[3 * f + 1], src.indices[3 * f + 2]};
     }
     scene.mMeshes[i] = m;
     scene.mRootNode->mMeshes[i] = static_cast<unsigned>(i);

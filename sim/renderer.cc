@@ -1,9 +1,9 @@
 #include "sim/renderer.h"
 
 #define GL_GLEXT_PROTOTYPES 1
-#include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
+#include <GL/osmesa.h>
 
 #include <cmath>
 #include <stdexcept>
@@ -121,7 +121,7 @@ struct Renderer::Gl {
 };
 
 static GlDraw upload(const Mesh& m, float id, const std::vector<float>* ids,
-                                 Eigen::Vector3f albedo) {
+                     Eigen::Vector3f albedo) {
   GlDraw d;
   d.albedo = albedo;
   std::vector<float> v;
@@ -135,31 +135,44 @@ static GlDraw upload(const Mesh& m, float id, const std::vector<float>* ids,
   glBindVertexArray(d.vao);
   glGenBuffers(1, &d.vbo);
   glBindBuffer(GL_ARRAY_BUFFER, d.vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(float)), v.data(), GL_STATIC_DRAW);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(float)), v.data(),
+               GL_STATIC_DRAW);
   glGenBuffers(1, &d.ibo);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, d.ibo);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.indices.size() * sizeof(uint32_t)),
-               m.indices.data(), GL_STATIC_DRAW);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+               static_cast<GLsizeiptr>(m.indices.size() * sizeof(uint32_t)), m.indices.data(),
+               GL_STATIC_DRAW);
   for (int a = 0; a < 3; ++a) glEnableVertexAttribArray(a);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float), nullptr);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
-  glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, 7 * sizeof(float), reinterpret_cast<void*>(6 * sizeof(float)));
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float),
+                        reinterpret_cast<void*>(3 * sizeof(float)));
+  glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, 7 * sizeof(float),
+                        reinterpret_cast<void*>(6 * sizeof(float)));
   d.count = static_cast<GLsizei>(m.indices.size());
   return d;
 }
 
 Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
     : p_(p), K_(Intrinsics::from(p)), gl_(std::make_unique<Gl>()), noise_(seed) {
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_PROFILE,
-                         OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
-                         OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
+                         0};
   gl_->ctx = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!gl_->ctx)
     throw std::runtime_error(
         "renderer: OSMesa could not create an OpenGL 3.3 core context (install libosmesa6 from "
         "Mesa 20 or newer: apt-get install libosmesa6)");
   gl_->default_buffer.resize(static_cast<size_t>(p.width_px) * p.height_px * 4);
-  if (!OSMesaMakeCurrent(gl_->ctx, gl_->default_buffer.data(), GL_UNSIGNED_BYTE, p.width_px, p.height_px))
+  if (!OSMesaMakeCurrent(gl_->ctx, gl_->default_buffer.data(), GL_UNSIGNED_BYTE, p.width_px,
+                         p.height_px))
     throw std::runtime_error("renderer: OSMesaMakeCurrent failed");
   info_ = std::string(reinterpret_cast<const char*>(glGetString(GL_VENDOR))) + " / " +
           reinterpret_cast<const char*>(glGetString(GL_RENDERER)) + " / " +
@@ -201,7 +214,8 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
     ids.resize(rocks.vertices.size(), static_cast<float>(r.id));
   }
   if (!rocks.indices.empty()) gl_->rocks = upload(rocks, 0.f, &ids, {0.373f, 0.341f, 0.357f});
-  gl_->rover = upload(world.rover_mesh(), static_cast<float>(kRoverId), nullptr, {0.8f, 0.8f, 0.78f});
+  gl_->rover =
+      upload(world.rover_mesh(), static_cast<float>(kRoverId), nullptr, {0.8f, 0.8f, 0.78f});
   glEnable(GL_DEPTH_TEST);
   glViewport(0, 0, p.width_px, p.height_px);
 }
@@ -210,7 +224,8 @@ Renderer::~Renderer() {
   if (gl_ && gl_->ctx) OSMesaDestroyContext(gl_->ctx);
 }
 
-void Renderer::render(const Eigen::Isometry3d& X_WC, const Eigen::Isometry3d& X_WB, CameraImage& out) {
+void Renderer::render(const Eigen::Isometry3d& X_WC, const Eigen::Isometry3d& X_WB,
+                      CameraImage& out) {
   const int w = p_.width_px, h = p_.height_px;
   OSMesaMakeCurrent(gl_->ctx, gl_->default_buffer.data(), GL_UNSIGNED_BYTE, w, h);
   glBindFramebuffer(GL_FRAMEBUFFER, gl_->fbo);
@@ -291,7 +306,8 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const Eigen::Isometry3d& X_
     const cv::Vec3b* s = out.rgb.ptr<cv::Vec3b>(r);
     unsigned char* d = grey.ptr<unsigned char>(r);
     for (int c = 0; c < w; ++c)  // ITU-R BT.601 luma, as cv::COLOR_RGB2GRAY
-      d[c] = static_cast<unsigned char>(std::lround(0.299 * s[c][0] + 0.587 * s[c][1] + 0.114 * s[c][2]));
+      d[c] = static_cast<unsigned char>(
+          std::lround(0.299 * s[c][0] + 0.587 * s[c][1] + 0.114 * s[c][2]));
   }
   out.gray = grey;
 }

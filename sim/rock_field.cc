@@ -63,7 +63,8 @@ void make_rock_shape(double d, double h, double buried, bool angular, std::mt199
   }
   // scale z so that the top reaches h + buried above the bottom at -buried
   double zmin = 1e9, zmax = -1e9;
-  for (const btVector3& p : pts) zmin = std::min(zmin, double(p.z())), zmax = std::max(zmax, double(p.z()));
+  for (const btVector3& p : pts)
+    zmin = std::min(zmin, double(p.z())), zmax = std::max(zmax, double(p.z()));
   for (btVector3& p : pts)
     p.setZ(static_cast<btScalar>((p.z() - zmin) / (zmax - zmin) * (h + buried) - buried));
 
@@ -108,7 +109,8 @@ void shape_from_mesh(const Mesh& m, Rock& rock) {
   Eigen::Vector3f lo = m.vertices[0], hi = m.vertices[0];
   for (const auto& v : m.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   const Eigen::Vector3f size = (hi - lo).cwiseMax(Eigen::Vector3f::Constant(1e-6f));
-  const Eigen::Vector3f target(static_cast<float>(rock.diameter_m), static_cast<float>(rock.diameter_m),
+  const Eigen::Vector3f target(static_cast<float>(rock.diameter_m),
+                               static_cast<float>(rock.diameter_m),
                                static_cast<float>(rock.height_m + rock.buried_m));
   const Eigen::Vector3f scale = target.cwiseQuotient(size);
   const Eigen::Vector3f centre(0.5f * (lo.x() + hi.x()), 0.5f * (lo.y() + hi.y()), lo.z());
@@ -119,8 +121,8 @@ void shape_from_mesh(const Mesh& m, Rock& rock) {
   rock.hull = rock.mesh.vertices;
 }
 
-std::vector<Rock> generate_rocks(const RockParams& p, const Terrain& terrain, const StartPose& start,
-                                 uint64_t seed) {
+std::vector<Rock> generate_rocks(const RockParams& p, const Terrain& terrain,
+                                 const StartPose& start, uint64_t seed) {
   std::mt19937_64 rng = make_rng(seed, "rocks");
   std::vector<Mesh> library;
   if (!p.mesh_library.empty()) {
@@ -133,7 +135,8 @@ std::vector<Rock> generate_rocks(const RockParams& p, const Terrain& terrain, co
     std::sort(files.begin(), files.end());
     for (const fs::path& f : files) library.push_back(load_mesh(f.string()));
     if (library.empty())
-      throw std::runtime_error("world.rocks.mesh_library: " + p.mesh_library + " holds no mesh file");
+      throw std::runtime_error("world.rocks.mesh_library: " + p.mesh_library +
+                               " holds no mesh file");
   }
   std::vector<Rock> rocks;
   auto place = [&](Rock& r, double x, double y) {
@@ -175,13 +178,15 @@ std::vector<Rock> generate_rocks(const RockParams& p, const Terrain& terrain, co
       bool ok = true;
       if (p.min_spacing_m > 0)
         for (const Rock& o : rocks)
-          if (std::hypot(x - o.base.x(), y - o.base.y()) < 0.5 * (d + o.diameter_m) + p.min_spacing_m) {
+          if (std::hypot(x - o.base.x(), y - o.base.y()) <
+              0.5 * (d + o.diameter_m) + p.min_spacing_m) {
             ok = false;
             break;
           }
       if (!ok) continue;
       Rock r;
-      const double hr = p.height_ratio_min + uniform01(rng) * (p.height_ratio_max - p.height_ratio_min);
+      const double hr =
+          p.height_ratio_min + uniform01(rng) * (p.height_ratio_max - p.height_ratio_min);
       const double total = hr * d;
       const double buried = uniform01(rng) * p.burial_max * total;
       const bool angular = uniform01(rng) < p.angular_fraction;

@@ -22,15 +22,15 @@ double gr_number_per_m2(double k, double d_m);
 double exponential_integral_e1(double x);
 
 struct Rock {
-  int id = 0;                    // 1..n; 0 is the terrain
-  Eigen::Vector3d base;          // centre of the footprint on the ground (z = ground height)
+  int id = 0;            // 1..n; 0 is the terrain
+  Eigen::Vector3d base;  // centre of the footprint on the ground (z = ground height)
   double yaw_rad = 0.0;
   double diameter_m = 0.0;
-  double height_m = 0.0;         // above the ground (after burial)
+  double height_m = 0.0;  // above the ground (after burial)
   double buried_m = 0.0;
   bool angular = false;
   bool explicit_rock = false;
-  Mesh mesh;                     // in the rock frame: origin at `base`, z up, yaw applied
+  Mesh mesh;                          // in the rock frame: origin at `base`, z up, yaw applied
   std::vector<Eigen::Vector3f> hull;  // convex hull points (rock frame) for physics
 };
 
@@ -39,8 +39,8 @@ void make_rock_shape(double d, double h, double buried, bool angular, std::mt199
                      Rock& rock);
 
 // Throws std::runtime_error when p.mesh_library is set and holds no readable mesh.
-std::vector<Rock> generate_rocks(const RockParams& p, const Terrain& terrain, const StartPose& start,
-                                 uint64_t seed);
+std::vector<Rock> generate_rocks(const RockParams& p, const Terrain& terrain,
+                                 const StartPose& start, uint64_t seed);
 
 // Replaces a rock's shape by `m` scaled to its diameter and height (base at z = -buried).
 void shape_from_mesh(const Mesh& m, Rock& rock);

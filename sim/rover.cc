@@ -115,13 +115,14 @@ void Rover::apply_forces(double dt) {
 void Rover::update_state(double dt, double time_s) {
   const btTransform X = body_->getWorldTransform();
   const btQuaternion q = X.getRotation();
-  s_.X_WB = Eigen::Translation3d(eig(X.getOrigin())) *
-            Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+  s_.X_WB =
+      Eigen::Translation3d(eig(X.getOrigin())) * Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
   s_.v_W = eig(body_->getLinearVelocity());
   s_.omega_W = eig(body_->getAngularVelocity());
   const Eigen::Vector3d z_b = s_.X_WB.rotation().col(2);
   std::normal_distribution<double> gn(0.0, 1.0);
-  s_.gyro_yaw_rate_radps = s_.omega_W.dot(z_b) + (p_.gyro_noise_radps > 0 ? p_.gyro_noise_radps * gn(noise_) : 0.0);
+  s_.gyro_yaw_rate_radps =
+      s_.omega_W.dot(z_b) + (p_.gyro_noise_radps > 0 ? p_.gyro_noise_radps * gn(noise_) : 0.0);
   s_.odo_left_m += s_.belt_left_mps * dt;
   s_.odo_right_m += s_.belt_right_mps * dt;
   s_.tilt_deg = std::acos(std::clamp(z_b.z(), -1.0, 1.0)) * 180.0 / M_PI;

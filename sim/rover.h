@@ -25,27 +25,28 @@ struct RoverState {
   Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  // chassis (centre of mass) in world
   Eigen::Vector3d v_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d omega_W = Eigen::Vector3d::Zero();
-  double gyro_yaw_rate_radps = 0.0;  // body-z rate, with the configured noise
+  double gyro_yaw_rate_radps = 0.0;                  // body-z rate, with the configured noise
   double belt_left_mps = 0.0, belt_right_mps = 0.0;  // after the motor limits
   double odo_left_m = 0.0, odo_right_m = 0.0;        // integrated belt travel
-  int ground_contacts = 0;  // contacts touching the ground this tick
-  double tilt_deg = 0.0;    // angle between body z and world z
+  int ground_contacts = 0;                           // contacts touching the ground this tick
+  double tilt_deg = 0.0;                             // angle between body z and world z
   bool tipped = false;
   bool stuck = false;
-  double yaw() const;       // heading of body x in the world xy plane, rad
+  double yaw() const;  // heading of body x in the world xy plane, rad
 };
 
 class Rover {
  public:
   // Builds the chassis at `start` (the belly `clearance_m` above the ground at rest).
-  Rover(const RoverParams& p, btDiscreteDynamicsWorld* world, const btTransform& start, uint64_t seed);
+  Rover(const RoverParams& p, btDiscreteDynamicsWorld* world, const btTransform& start,
+        uint64_t seed);
   ~Rover();
   Rover(const Rover&) = delete;
   Rover& operator=(const Rover&) = delete;
 
   void command(double left_mps, double right_mps);  // belt speed set-points, clamped to the limit
-  void apply_forces(double dt);  // before the physics step
-  void update_state(double dt, double time_s);  // after it
+  void apply_forces(double dt);                     // before the physics step
+  void update_state(double dt, double time_s);      // after it
   const RoverState& state() const { return s_; }
   const btRigidBody* body() const { return body_.get(); }
   const RoverParams& params() const { return p_; }

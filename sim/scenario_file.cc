@@ -28,7 +28,8 @@ YAML::Node load_layered(const std::string& path, const std::vector<std::string>&
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::ParserException& e) {
-    throw ScenarioError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    throw ScenarioError(path + ":" + std::to_string(e.mark.line + 1) +
+                        ": YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(path + ": cannot read: " + e.what());
   }

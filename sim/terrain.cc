@@ -35,8 +35,10 @@ double rms_slope(const std::vector<float>& h, int n, int step, double spacing) {
   long cnt = 0;
   for (int j = 0; j + step < n; j += std::max(1, step / 2))
     for (int i = 0; i + step < n; i += std::max(1, step / 2)) {
-      const double dx = h[static_cast<size_t>(j) * n + i + step] - h[static_cast<size_t>(j) * n + i];
-      const double dy = h[static_cast<size_t>(j + step) * n + i] - h[static_cast<size_t>(j) * n + i];
+      const double dx =
+          h[static_cast<size_t>(j) * n + i + step] - h[static_cast<size_t>(j) * n + i];
+      const double dy =
+          h[static_cast<size_t>(j + step) * n + i] - h[static_cast<size_t>(j) * n + i];
       ss += dx * dx + dy * dy;
       cnt += 2;
     }
@@ -91,7 +93,8 @@ Terrain::Terrain(const TerrainParams& p, uint64_t seed) : p_(p) {
     for (int j = 0; j < n_; ++j)
       for (int i = 0; i < n_; ++i) {
         const double x = -half_size() + i * p.spacing_m, y = -half_size() + j * p.spacing_m;
-        h_[static_cast<size_t>(j) * n_ + i] += static_cast<float>(g * (x * std::cos(az) + y * std::sin(az)));
+        h_[static_cast<size_t>(j) * n_ + i] +=
+            static_cast<float>(g * (x * std::cos(az) + y * std::sin(az)));
       }
   }
   // the start (origin) at height 0

@@ -91,7 +91,8 @@ World::World(const WorldScenario& sc)
     t.setIdentity();
     t.setOrigin(btVector3(X.translation().x(), X.translation().y(), X.translation().z()));
     t.setRotation(btQuaternion(btVector3(0, 0, 1), r.yaw_rad));
-    auto body = std::make_unique<btRigidBody>(btRigidBody::btRigidBodyConstructionInfo(0, nullptr, shape.get()));
+    auto body = std::make_unique<btRigidBody>(
+        btRigidBody::btRigidBodyConstructionInfo(0, nullptr, shape.get()));
     body->setWorldTransform(t);
     body->setFriction(0.8);
     body->setUserIndex(r.id);
@@ -147,7 +148,8 @@ void World::step() {
       if (pt.getDistance() > 0.002f) continue;
       const btVector3 p = pt.getPositionWorldOnA();
       const Rock& r = rocks_[rock->getUserIndex() - 1];
-      contacts_.push_back({r.id, Eigen::Vector3d(p.x(), p.y(), p.z()), pt.getAppliedImpulse(), r.height_m});
+      contacts_.push_back(
+          {r.id, Eigen::Vector3d(p.x(), p.y(), p.z()), pt.getAppliedImpulse(), r.height_m});
     }
   }
 }

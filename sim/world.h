@@ -46,7 +46,7 @@ class World {
   const Terrain& terrain() const { return terrain_; }
   const std::vector<Rock>& rocks() const { return rocks_; }
   const Mesh& rover_mesh() const { return rover_mesh_; }  // body frame
-  Eigen::Isometry3d rock_pose(const Rock& r) const;        // rock frame in world
+  Eigen::Isometry3d rock_pose(const Rock& r) const;       // rock frame in world
   const WorldScenario& scenario() const { return sc_; }
 
  private:

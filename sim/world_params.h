@@ -29,18 +29,19 @@ void visit_fields(CraterParams& p, V& v) {
 }
 
 struct TerrainParams {
-  double size_m = 30.0;     // square side, centred on the origin
-  double spacing_m = 0.1;   // heightfield grid spacing
-  double hurst = 0.7;       // fractional-Brownian Hurst exponent (DOMAIN.md 2: 0.5-0.8)
-  double rms_slope_deg = 5.0;  // RMS slope at a 1 m baseline (DOMAIN.md 2: ~5 deg)
-  double slope_deg = 0.0;      // constant incline, rising along slope_azimuth_deg
+  double size_m = 30.0;            // square side, centred on the origin
+  double spacing_m = 0.1;          // heightfield grid spacing
+  double hurst = 0.7;              // fractional-Brownian Hurst exponent (DOMAIN.md 2: 0.5-0.8)
+  double rms_slope_deg = 5.0;      // RMS slope at a 1 m baseline (DOMAIN.md 2: ~5 deg)
+  double slope_deg = 0.0;          // constant incline, rising along slope_azimuth_deg
   double slope_azimuth_deg = 0.0;  // 0 = rising along +x (ahead of the default start)
   CraterParams craters;
 };
 template <class V>
 void visit_fields(TerrainParams& p, V& v) {
   v.field({"size_m", 2, 500, "m", "side of the square terrain"}, p.size_m);
-  v.field({"spacing_m", 0.02, 0.1, "m", "heightfield spacing (no coarser than 0.1 m)"}, p.spacing_m);
+  v.field({"spacing_m", 0.02, 0.1, "m", "heightfield spacing (no coarser than 0.1 m)"},
+          p.spacing_m);
   v.field({"hurst", 0.1, 1.0, "", "Hurst exponent of the fBm relief"}, p.hurst);
   v.field({"rms_slope_deg", 0, 30, "deg", "RMS slope at a 1 m baseline"}, p.rms_slope_deg);
   v.field({"slope_deg", -45, 45, "deg", "constant incline"}, p.slope_deg);
@@ -65,18 +66,18 @@ void visit_fields(ExplicitRock& p, V& v) {
 }
 
 struct RockParams {
-  bool random = true;           // draw a Golombek–Rapp field (false: explicit rocks only)
-  double k = 0.05;              // total rock cover (DOMAIN.md 1; Spirit/Gusev ~0.05)
-  double d_min_m = 0.1;         // smallest diameter drawn
-  double d_max_m = 1.5;         // largest diameter drawn
+  bool random = true;             // draw a Golombek–Rapp field (false: explicit rocks only)
+  double k = 0.05;                // total rock cover (DOMAIN.md 1; Spirit/Gusev ~0.05)
+  double d_min_m = 0.1;           // smallest diameter drawn
+  double d_max_m = 1.5;           // largest diameter drawn
   double height_ratio_min = 0.3;  // height / diameter, uniform in [min, max] (DOMAIN.md 1)
   double height_ratio_max = 0.6;
-  double burial_max = 0.2;      // buried fraction of the height, uniform in [0, max]
+  double burial_max = 0.2;         // buried fraction of the height, uniform in [0, max]
   double angular_fraction = 0.33;  // share of angular rocks (DiMaggio et al.)
-  double min_spacing_m = 0.0;   // hard-core distance between rock edges; 0 = Poisson
-  double clear_radius_m = 1.0;  // no random rock within this of the rover's start
-  std::string mesh_library;     // folder of rock meshes (OBJ, glTF, PLY) to draw shapes from,
-                                // scaled to each rock; "" = procedural shapes
+  double min_spacing_m = 0.0;      // hard-core distance between rock edges; 0 = Poisson
+  double clear_radius_m = 1.0;     // no random rock within this of the rover's start
+  std::string mesh_library;        // folder of rock meshes (OBJ, glTF, PLY) to draw shapes from,
+                                   // scaled to each rock; "" = procedural shapes
   std::vector<ExplicitRock> explicit_rocks;
 };
 template <class V>
@@ -91,8 +92,9 @@ void visit_fields(RockParams& p, V& v) {
   v.field({"angular_fraction", 0, 1, "", "share of angular rocks"}, p.angular_fraction);
   v.field({"min_spacing_m", 0, 10, "m", "minimum gap between rock edges"}, p.min_spacing_m);
   v.field({"clear_radius_m", 0, 100, "m", "rock-free radius around the start"}, p.clear_radius_m);
-  v.field({"mesh_library", 0, 0, "", "folder of rock meshes (e.g. assets/rocks); empty: procedural"},
-          p.mesh_library);
+  v.field(
+      {"mesh_library", 0, 0, "", "folder of rock meshes (e.g. assets/rocks); empty: procedural"},
+      p.mesh_library);
   v.list("explicit", p.explicit_rocks);
 }
 
@@ -110,12 +112,12 @@ void visit_fields(WorldParams& p, V& v) {
 
 // Track–soil interaction (DOMAIN.md 5): Janosi–Hanamoto shear, Wong's closed form per contact.
 struct TractionParams {
-  double friction = 0.70;        // tan(phi) of the soil, phi ~35 deg (DOMAIN.md 2)
-  double cohesion_pa = 0.0;      // c; regolith 0-2 kPa
+  double friction = 0.70;          // tan(phi) of the soil, phi ~35 deg (DOMAIN.md 2)
+  double cohesion_pa = 0.0;        // c; regolith 0-2 kPa
   double shear_modulus_m = 0.025;  // K of Janosi-Hanamoto (DOMAIN.md 5: 0.5-2.5 cm)
   double lateral_friction = 0.6;   // Coulomb coefficient across the track (turning resistance)
-  double slip_ref_mps = 0.2;     // slip is (v_belt - v_ground) / max(|v_belt|, slip_ref)
-  double lateral_ref_mps = 0.05; // lateral friction is regularised below this sliding speed
+  double slip_ref_mps = 0.2;       // slip is (v_belt - v_ground) / max(|v_belt|, slip_ref)
+  double lateral_ref_mps = 0.05;   // lateral friction is regularised below this sliding speed
 };
 template <class V>
 void visit_fields(TractionParams& p, V& v) {
@@ -140,21 +142,21 @@ void visit_fields(StartPose& p, V& v) {
 }
 
 struct RoverParams {
-  double mass_kg = 5.0;         // DOMAIN.md 5: small lab rover
-  double length_m = 0.40;       // track contact length
-  double gauge_m = 0.28;        // track centre distance B
+  double mass_kg = 5.0;    // DOMAIN.md 5: small lab rover
+  double length_m = 0.40;  // track contact length
+  double gauge_m = 0.28;   // track centre distance B
   double track_width_m = 0.05;
   double body_height_m = 0.10;
-  double clearance_m = 0.05;    // belly above the ground at rest
-  double max_speed_mps = 0.2;   // belt speed limit (DOMAIN.md 5: 0.1-0.3 m/s)
-  double max_accel_mps2 = 0.5;  // belt acceleration limit
-  int contacts_per_track = 5;   // ray contacts along each track
-  double suspension_hz = 12.0;  // natural frequency of the contact springs
+  double clearance_m = 0.05;        // belly above the ground at rest
+  double max_speed_mps = 0.2;       // belt speed limit (DOMAIN.md 5: 0.1-0.3 m/s)
+  double max_accel_mps2 = 0.5;      // belt acceleration limit
+  int contacts_per_track = 5;       // ray contacts along each track
+  double suspension_hz = 12.0;      // natural frequency of the contact springs
   double suspension_damping = 0.7;  // damping ratio
   double gyro_noise_radps = 0.0;    // white noise on the yaw-rate reading (std dev)
-  double tip_limit_deg = 40.0;  // roll or pitch past this: tipped
-  double stuck_time_s = 6.0;    // motion commanded for stuck_time_s, less than stuck_progress_m
-  double stuck_progress_m = 0.03;  // travelled and not turning (|yaw rate| < stuck_turn_radps)
+  double tip_limit_deg = 40.0;      // roll or pitch past this: tipped
+  double stuck_time_s = 6.0;        // motion commanded for stuck_time_s, less than stuck_progress_m
+  double stuck_progress_m = 0.03;   // travelled and not turning (|yaw rate| < stuck_turn_radps)
   double stuck_turn_radps = 0.05;
   std::string model = "assets/rover.obj";  // visual model (assimp), relative to the repository
   TractionParams traction;

@@ -38,9 +38,12 @@ class YamlReader {
       value = n.Scalar();
     } else if constexpr (std::is_same_v<T, bool>) {
       const std::string v = n.Scalar();
-      if (v == "true" || v == "yes" || v == "on") value = true;
-      else if (v == "false" || v == "no" || v == "off") value = false;
-      else fail(n, s.name, "must be true or false, got '" + v + "'");
+      if (v == "true" || v == "yes" || v == "on")
+        value = true;
+      else if (v == "false" || v == "no" || v == "off")
+        value = false;
+      else
+        fail(n, s.name, "must be true or false, got '" + v + "'");
     } else {
       double v = 0;
       try {
@@ -101,7 +104,8 @@ class YamlReader {
   std::string path(const std::string& name) const {
     return prefix_.empty() ? name : prefix_ + "." + name;
   }
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& what) const {
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& key,
+                         const std::string& what) const {
     throw ScenarioError(where(file_, n) + ": " + path(key) + " " + what);
   }
 
@@ -117,9 +121,12 @@ class YamlWriter {
   template <class T>
   void field(const nav::FieldSpec& s, const T& value) {
     out_ << YAML::Key << s.name << YAML::Value;
-    if constexpr (std::is_same_v<T, bool>) out_ << (value ? "true" : "false");
-    else out_ << value;
-    if (*s.doc) out_ << YAML::Comment(std::string(s.doc) + (*s.unit ? std::string(", ") + s.unit : ""));
+    if constexpr (std::is_same_v<T, bool>)
+      out_ << (value ? "true" : "false");
+    else
+      out_ << value;
+    if (*s.doc)
+      out_ << YAML::Comment(std::string(s.doc) + (*s.unit ? std::string(", ") + s.unit : ""));
   }
   template <class S>
   void group(const char* name, S& sub) {

@@ -118,8 +118,10 @@ class VideoSource : public FrameSource {
 }  // namespace
 
 std::unique_ptr<FrameSource> open_source(const std::vector<std::string>& inputs, double fps) {
-  if (!(fps > 0)) throw InputError("--fps must be greater than 0 (got " + std::to_string(fps) + ")");
-  if (inputs.empty()) throw InputError("no input given: pass a video file, a folder of images or image files");
+  if (!(fps > 0))
+    throw InputError("--fps must be greater than 0 (got " + std::to_string(fps) + ")");
+  if (inputs.empty())
+    throw InputError("no input given: pass a video file, a folder of images or image files");
   for (const std::string& in : inputs)
     if (!fs::exists(in)) throw InputError(in + ": no such file or folder");
   if (inputs.size() == 1 && fs::is_directory(inputs[0])) {
@@ -133,8 +135,9 @@ std::unique_ptr<FrameSource> open_source(const std::vector<std::string>& inputs,
   }
   if (inputs.size() == 1) {
     if (is_image(inputs[0]))
-      throw InputError(inputs[0] +
-                       ": one image is not a sequence; give two or more images, a folder or a video");
+      throw InputError(
+          inputs[0] +
+          ": one image is not a sequence; give two or more images, a folder or a video");
     return std::make_unique<VideoSource>(inputs[0], fps);
   }
   std::vector<fs::path> files;

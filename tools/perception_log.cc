@@ -49,9 +49,12 @@ nlohmann::json perception_json(const nav::Decision& d) {
         {"reason", d.reason}}},
   };
   if (d.target.designated)
-    j["target"] = {{"x", r3(d.target.position.x)},   {"y", r3(d.target.position.y)},
-                   {"tracked", d.target.tracked},    {"lost", d.target.lost},
-                   {"reached", d.target.reached},    {"support", d.target.support},
+    j["target"] = {{"x", r3(d.target.position.x)},
+                   {"y", r3(d.target.position.y)},
+                   {"tracked", d.target.tracked},
+                   {"lost", d.target.lost},
+                   {"reached", d.target.reached},
+                   {"support", d.target.support},
                    {"ttc_s", d.target.ttc_ok ? json(r3(d.target.ttc_s)) : json()}};
   return j;
 }

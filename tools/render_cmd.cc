@@ -40,8 +40,9 @@ cv::Mat colourise_ids(const cv::Mat& ids) {
       const uint32_t id = ids.at<uint16_t>(r, k);
       const uint32_t h = id * 2654435761u;
       c.at<cv::Vec3b>(r, k) = id == 0 ? cv::Vec3b(60, 60, 60)
-                              : id == sim::kSkyId ? cv::Vec3b(0, 0, 0)
-                                                  : cv::Vec3b(h & 255, (h >> 8) & 255, (h >> 16) & 255);
+                              : id == sim::kSkyId
+                                  ? cv::Vec3b(0, 0, 0)
+                                  : cv::Vec3b(h & 255, (h >> 8) & 255, (h >> 16) & 255);
     }
   return c;
 }
@@ -58,11 +59,13 @@ int run_render(const RenderOptions& o) {
     throw InputError(o.scenario + ": " + e.what());
   }
   std::printf("GL: %s\n", cam->gl_info().c_str());
-  for (const char* d : {"rgb", "gray", "depth", "instances"}) fs::create_directories(fs::path(o.out) / d);
+  for (const char* d : {"rgb", "gray", "depth", "instances"})
+    fs::create_directories(fs::path(o.out) / d);
   std::ofstream poses(fs::path(o.out) / "poses.txt");
   poses << "# timestamp tx ty tz qx qy qz qw (camera in world, TUM format)\n";
   const Eigen::Isometry3d X_BC = sim::camera_in_body(sc.camera);
-  const int ticks_per_frame = std::max(1, static_cast<int>(std::lround(sc.physics.rate_hz / sc.camera.fps)));
+  const int ticks_per_frame =
+      std::max(1, static_cast<int>(std::lround(sc.physics.rate_hz / sc.camera.fps)));
   sim::CameraImage img;
   std::vector<cv::Mat> sheet_rows;
   for (int f = 0; f < o.frames; ++f) {
@@ -92,7 +95,9 @@ int run_render(const RenderOptions& o) {
     poses << line;
     if (f == 0 || f == o.frames - 1 || sheet_rows.size() < 3) {
       cv::Mat row;
-      cv::hconcat(std::vector<cv::Mat>{bgr, colourise_depth(img.depth_m), colourise_ids(img.instances)}, row);
+      cv::hconcat(
+          std::vector<cv::Mat>{bgr, colourise_depth(img.depth_m), colourise_ids(img.instances)},
+          row);
       if (sheet_rows.size() < 3 || f == o.frames - 1) sheet_rows.push_back(row);
     }
   }
@@ -105,8 +110,10 @@ int run_render(const RenderOptions& o) {
   cv::Mat sheet;
   cv::vconcat(sheet_rows, sheet);
   cv::imwrite((fs::path(o.out) / "contact_sheet.png").string(), sheet);
-  std::printf("wrote %d frames to %s (rgb/ gray/ depth/ instances/ poses.txt camera.yaml "
-              "contact_sheet.png)\n", o.frames, o.out.c_str());
+  std::printf(
+      "wrote %d frames to %s (rgb/ gray/ depth/ instances/ poses.txt camera.yaml "
+      "contact_sheet.png)\n",
+      o.frames, o.out.c_str());
   return 0;
 }
 
@@ -114,8 +121,9 @@ int run_render(const RenderOptions& o) {
 
 void add_render_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<RenderOptions>();
-  CLI::App* c = app.add_subcommand("render", "Render what the rover's camera sees (OSMesa, headless): "
-                                             "RGB, grey, depth, instance ids, poses, intrinsics");
+  CLI::App* c = app.add_subcommand("render",
+                                   "Render what the rover's camera sees (OSMesa, headless): "
+                                   "RGB, grey, depth, instance ids, poses, intrinsics");
   c->add_option("scenario", o->scenario, "scenario file")->capture_default_str();
   c->add_option("--set", o->set, "override a field: path.to.field=value (repeatable)");
   c->add_option("--out", o->out, "output folder")->capture_default_str();

@@ -1,5 +1,7 @@
 // `roverloop replay`: the navigator on a video, a folder of images, image files, or the
 // built-in synthetic sequence. Writes perception.jsonl, overlay.mp4 (and PNGs) and a summary.
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -8,7 +10,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
-#include <unistd.h>
 
 #include "nav/navigator.h"
 #include "nav/overlay.h"
@@ -77,7 +78,8 @@ int run_replay(const ReplayOptions& o) {
                        std::to_string(o.target[1]) + " lies outside the " +
                        std::to_string(size.width) + "x" + std::to_string(size.height) +
                        " image; give a pixel of the first frame");
-    navigator.set_target(cv::Point2f(static_cast<float>(o.target[0]), static_cast<float>(o.target[1])));
+    navigator.set_target(
+        cv::Point2f(static_cast<float>(o.target[0]), static_cast<float>(o.target[1])));
   }
 
   fs::create_directories(o.out);
@@ -133,8 +135,12 @@ int run_replay(const ReplayOptions& o) {
                avoid_starts, nav::to_string(navigator.last().behaviour),
                navigator.last().command.forward, navigator.last().command.turn);
   if (navigator.last().target.designated)
-    std::fprintf(stdout, "target: %s\n", reached ? "reached (stop issued)" : lost ? "lost" : "tracked");
-  std::fprintf(stdout, "navigator: %.3f ms per frame (mean, this machine)\n", nav_us / frames / 1000.0);
+    std::fprintf(stdout, "target: %s\n",
+                 reached ? "reached (stop issued)"
+                 : lost  ? "lost"
+                         : "tracked");
+  std::fprintf(stdout, "navigator: %.3f ms per frame (mean, this machine)\n",
+               nav_us / frames / 1000.0);
   std::fprintf(stdout, "wrote: %s", log_path.string().c_str());
   if (!o.no_video) std::fprintf(stdout, ", %s (%s)", video.path().c_str(), video.codec().c_str());
   if (o.frames_png) std::fprintf(stdout, ", %s/", (fs::path(o.out) / "overlay").string().c_str());
@@ -147,8 +153,9 @@ int run_replay(const ReplayOptions& o) {
 void add_replay_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<ReplayOptions>();
   CLI::App* c = app.add_subcommand(
-      "replay", "Run the navigator on a video file, a folder of images (sorted by name) or "
-                "image files; with no input, on a built-in synthetic sequence");
+      "replay",
+      "Run the navigator on a video file, a folder of images (sorted by name) or "
+      "image files; with no input, on a built-in synthetic sequence");
   c->add_option("inputs", o->inputs, "a video file, a folder of images, or two or more images");
   c->add_option("--synthetic", o->synthetic,
                 "with no input: the built-in sequence's rock side (left or right)")

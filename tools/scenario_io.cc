@@ -6,7 +6,8 @@
 
 namespace roverloop {
 
-sim::WorldScenario load_world_scenario(const std::string& path, const std::vector<std::string>& set) {
+sim::WorldScenario load_world_scenario(const std::string& path,
+                                       const std::vector<std::string>& set) {
   try {
     const YAML::Node root = sim::load_layered(path, set);
     sim::WorldScenario s = sim::read_scenario<sim::WorldScenario>(root, path);

@@ -8,6 +8,7 @@
 
 namespace roverloop {
 
-sim::WorldScenario load_world_scenario(const std::string& path, const std::vector<std::string>& set);
+sim::WorldScenario load_world_scenario(const std::string& path,
+                                       const std::vector<std::string>& set);
 
 }  // namespace roverloop

@@ -26,7 +26,8 @@ cv::Mat texture(cv::Size size, uint64_t seed) {
   // pebbles: dark and bright blobs give corners at the pixel scale
   const int n = size.area() / 400;
   for (int i = 0; i < n; ++i) {
-    const cv::Point c(static_cast<int>(u(rng) * size.width), static_cast<int>(u(rng) * size.height));
+    const cv::Point c(static_cast<int>(u(rng) * size.width),
+                      static_cast<int>(u(rng) * size.height));
     const cv::Size ax(1 + static_cast<int>(u(rng) * 4), 1 + static_cast<int>(u(rng) * 4));
     const float v = u(rng) < 0.5f ? 0.1f : 0.9f;
     cv::ellipse(acc, c, ax, u(rng) * 180.0, 0, 360, cv::Scalar(v), cv::FILLED, cv::LINE_8);
@@ -42,10 +43,9 @@ cv::Mat texture(cv::Size size, uint64_t seed) {
 SceneRenderer::SceneRenderer(const Scene& scene) : scene_(scene) {
   for (const Plane& p : scene_.planes) {
     // texture big enough for the plane's extent, or the view at frame 0 with margin
-    cv::Size2d m = p.extent_m.empty()
-                       ? cv::Size2d(2.0 * p.z_m * scene_.size.width / scene_.f_px,
-                                    2.0 * p.z_m * scene_.size.height / scene_.f_px)
-                       : p.extent_m.size();
+    cv::Size2d m = p.extent_m.empty() ? cv::Size2d(2.0 * p.z_m * scene_.size.width / scene_.f_px,
+                                                   2.0 * p.z_m * scene_.size.height / scene_.f_px)
+                                      : p.extent_m.size();
     const int w = std::max(64, static_cast<int>(std::ceil(m.width * p.texture_px_per_m)) + 8);
     const int h = std::max(64, static_cast<int>(std::ceil(m.height * p.texture_px_per_m)) + 8);
     cv::Mat t = texture(cv::Size(w, h), p.seed);

@@ -17,8 +17,8 @@ namespace roverloop::synth {
 cv::Mat texture(cv::Size size, uint64_t seed);
 
 struct Plane {
-  double z_m = 10.0;          // depth at frame 0
-  cv::Rect2d extent_m;        // world X (right), Y (down) extent; empty = the whole view
+  double z_m = 10.0;    // depth at frame 0
+  cv::Rect2d extent_m;  // world X (right), Y (down) extent; empty = the whole view
   double texture_px_per_m = 200.0;
   uint64_t seed = 1;
   double contrast = 1.0;  // texture contrast about mid-grey, 0..1

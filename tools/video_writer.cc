@@ -14,10 +14,11 @@ void VideoWriter::write(const cv::Mat& bgr) {
     for (const Try& t : {Try{"avc1", "h264", ".mp4"}, Try{"mp4v", "mpeg4", ".mp4"},
                          Try{"MJPG", "mjpeg", ".avi"}}) {
       std::string path = path_;
-      if (std::string(t.ext) == ".avi" && path.size() > 4) path = path.substr(0, path.size() - 4) + t.ext;
-      if (w_.open(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc(t.fourcc[0], t.fourcc[1],
-                                                                t.fourcc[2], t.fourcc[3]),
-                  fps_, bgr.size(), true)) {
+      if (std::string(t.ext) == ".avi" && path.size() > 4)
+        path = path.substr(0, path.size() - 4) + t.ext;
+      if (w_.open(path, cv::CAP_FFMPEG,
+                  cv::VideoWriter::fourcc(t.fourcc[0], t.fourcc[1], t.fourcc[2], t.fourcc[3]), fps_,
+                  bgr.size(), true)) {
         codec_ = t.name;
         path_ = path;
         break;

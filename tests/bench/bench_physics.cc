@@ -2,8 +2,8 @@
 // its 10 ray contacts) at 240 Hz, one thread: time per step and simulated seconds per second.
 #include <benchmark/benchmark.h>
 
-#include "sim/scenario_file.h"
 #include "sim/renderer.h"
+#include "sim/scenario_file.h"
 #include "sim/world.h"
 
 using namespace roverloop;
@@ -22,8 +22,8 @@ static void BM_PhysicsStep(benchmark::State& st) {
     w.set_tracks(0.2, 0.2 * std::cos(0.1 * t));  // wander through the field
     w.step();
   }
-  st.counters["realtime_x"] = benchmark::Counter(static_cast<double>(st.iterations()) / 240.0,
-                                                 benchmark::Counter::kIsRate);
+  st.counters["realtime_x"] =
+      benchmark::Counter(static_cast<double>(st.iterations()) / 240.0, benchmark::Counter::kIsRate);
   st.counters["rocks"] = static_cast<double>(w.rocks().size());
 }
 BENCHMARK(BM_PhysicsStep)->MinTime(2.0);

@@ -15,7 +15,7 @@ std::vector<cv::Point2f> blobs(const std::vector<cv::Point2f>& centres, int per,
 }
 
 TEST(Clusterer, SeparatesWellSeparatedGroups) {
-  const std::vector<cv::Point2f> centres = {{30, 30}, {300, 40}, {60, 250}, {320, 260},
+  const std::vector<cv::Point2f> centres = {{30, 30},   {300, 40}, {60, 250}, {320, 260},
                                             {170, 140}, {170, 30}, {30, 140}, {320, 150}};
   const auto pts = blobs(centres, 18, 1);
   Clusterer k(ClusterParams{});

@@ -19,8 +19,8 @@ TEST(CornerDetector, FindsTheCornersOfASquare) {
   det.detect(img, r);
   ASSERT_EQ(r.corners.size(), 4u);
   // every true corner (pixel centres 30/59 x 40/59) has a detection within 2 px
-  for (cv::Point2f c : {cv::Point2f(30, 40), cv::Point2f(59, 40), cv::Point2f(30, 59),
-                        cv::Point2f(59, 59)}) {
+  for (cv::Point2f c :
+       {cv::Point2f(30, 40), cv::Point2f(59, 40), cv::Point2f(30, 59), cv::Point2f(59, 59)}) {
     double best = 1e9;
     for (const cv::Point2f& d : r.corners) best = std::min(best, cv::norm(d - c));
     EXPECT_LT(best, 2.0) << c;
@@ -39,7 +39,8 @@ TEST(CornerDetector, RespectsMaxCornersSpacingAndOrder) {
     EXPECT_GE(r.strength[i], p.quality_level * r.max_response);
     EXPECT_GE(r.corners[i].x, p.border_px);
     EXPECT_LT(r.corners[i].x, 352 - p.border_px);
-    for (size_t j = 0; j < i; ++j) EXPECT_GE(cv::norm(r.corners[i] - r.corners[j]), p.min_distance_px);
+    for (size_t j = 0; j < i; ++j)
+      EXPECT_GE(cv::norm(r.corners[i] - r.corners[j]), p.min_distance_px);
   }
 }
 

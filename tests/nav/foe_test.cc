@@ -11,7 +11,8 @@ namespace {
 std::vector<FlowVector> radial(cv::Point2f foe, float rate, int n) {
   std::vector<FlowVector> f;
   for (int i = 0; i < n; ++i) {
-    const cv::Point2f p(20.f + 300.f * ((i * 37) % 101) / 101.f, 15.f + 250.f * ((i * 53) % 97) / 97.f);
+    const cv::Point2f p(20.f + 300.f * ((i * 37) % 101) / 101.f,
+                        15.f + 250.f * ((i * 53) % 97) / 97.f);
     f.push_back({p, p + (p - foe) * rate});
   }
   return f;

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <new>
-
 #include <opencv2/imgproc.hpp>
 
 #include "tools/perception_log.h"
@@ -162,11 +161,16 @@ TEST(Navigator, DegenerateFramesGiveADecisionWithAReason) {
   cv::Mat dot(280, 352, CV_8U, cv::Scalar(0));
   cv::circle(dot, {100, 100}, 2, cv::Scalar(255), cv::FILLED);
   const cv::Mat tex = synth::texture({352, 280}, 8);
-  const std::vector<cv::Mat> frames = {
-      cv::Mat(280, 352, CV_8U, cv::Scalar(0)),   cv::Mat(280, 352, CV_8U, cv::Scalar(0)),
-      cv::Mat(280, 352, CV_8U, cv::Scalar(90)),  cv::Mat(280, 352, CV_8U, cv::Scalar(90)),
-      dot, dot, tex, tex, tex,  // no motion
-      cv::Mat(100, 120, CV_8U, cv::Scalar(7))};  // another size
+  const std::vector<cv::Mat> frames = {cv::Mat(280, 352, CV_8U, cv::Scalar(0)),
+                                       cv::Mat(280, 352, CV_8U, cv::Scalar(0)),
+                                       cv::Mat(280, 352, CV_8U, cv::Scalar(90)),
+                                       cv::Mat(280, 352, CV_8U, cv::Scalar(90)),
+                                       dot,
+                                       dot,
+                                       tex,
+                                       tex,
+                                       tex,                                       // no motion
+                                       cv::Mat(100, 120, CV_8U, cv::Scalar(7))};  // another size
   for (size_t i = 0; i < frames.size(); ++i) {
     const Decision& d = nav.step({frames[i], 0.1 * i, std::nullopt});
     EXPECT_TRUE(finite(d)) << i;

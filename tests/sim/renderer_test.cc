@@ -57,7 +57,8 @@ TEST(Renderer, ARockProjectsWherePinholeModelSaysWithItsDepth) {
   // flat ground below the horizon: depth at the bottom row matches the ray-plane intersection
   const int y = K.height - 1, x = static_cast<int>(K.cx);
   ASSERT_EQ(img.instances.at<uint16_t>(y, x), 0);
-  const Eigen::Vector3d ray = X_WC.linear() * Eigen::Vector3d((x - K.cx) / K.fx, (y - K.cy) / K.fy, 1.0);
+  const Eigen::Vector3d ray =
+      X_WC.linear() * Eigen::Vector3d((x - K.cx) / K.fx, (y - K.cy) / K.fy, 1.0);
   const double t = -X_WC.translation().z() / ray.z();  // ground at z = 0 (flat terrain)
   EXPECT_NEAR(img.depth_m.at<float>(y, x), t, 0.01 * t);
 }

@@ -34,7 +34,8 @@ TEST_P(CoverTest, RealisedCoverPerBinMatchesFkWithinPoissonScatter) {
   const std::vector<double> edges = {0.1, 0.2, 0.4, 0.8, 2.0};
   for (const CoverBin& b : cover_by_bin(rocks, k, side * side, edges)) {
     // cover = count x mean footprint: its Poisson scatter is about expected / sqrt(count)
-    const double expected_count = side * side * (gr_number_per_m2(k, b.d_lo) - gr_number_per_m2(k, b.d_hi));
+    const double expected_count =
+        side * side * (gr_number_per_m2(k, b.d_lo) - gr_number_per_m2(k, b.d_hi));
     const double sigma = b.expected / std::sqrt(std::max(expected_count, 1.0));
     EXPECT_NEAR(b.realised, b.expected, 4 * sigma + 1e-4)
         << "k " << k << " bin " << b.d_lo << ".." << b.d_hi << " count " << b.count;

@@ -1,14 +1,14 @@
 // End-to-end tests of `roverloop replay`: outputs on good input, one clear error on bad input.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <sys/wait.h>
+#include <sstream>
 
 #include "tools/synthetic.h"
 
@@ -88,8 +88,8 @@ TEST(ReplayCli, SyntheticSequenceWritesLogVideoAndSummary) {
 TEST(ReplayCli, FolderOfImagesWithATarget) {
   const fs::path seq = write_sequence("folder_in", 8);
   const fs::path out = fresh_dir("folder_out");
-  const CliRun r = run("replay " + seq.string() + " --target 200,150 --fps 10 --no-video --out " +
-                    out.string());
+  const CliRun r =
+      run("replay " + seq.string() + " --target 200,150 --fps 10 --no-video --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const auto log = read_jsonl(out / "perception.jsonl");
   ASSERT_EQ(log.size(), 8u);
@@ -103,7 +103,7 @@ TEST(ReplayCli, TwoImages) {
   const fs::path seq = write_sequence("two_in", 2);
   const fs::path out = fresh_dir("two_out");
   const CliRun r = run("replay " + (seq / "img_000.png").string() + " " +
-                    (seq / "img_001.png").string() + " --no-video --out " + out.string());
+                       (seq / "img_001.png").string() + " --no-video --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const auto log = read_jsonl(out / "perception.jsonl");
   ASSERT_EQ(log.size(), 2u);
@@ -114,7 +114,8 @@ void expect_error(const std::string& args, const std::string& needle) {
   const CliRun r = run(args);
   EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
   EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(needle), std::string::npos) << "wanted '" << needle << "' in:\n" << r.output;
+  EXPECT_NE(r.output.find(needle), std::string::npos) << "wanted '" << needle << "' in:\n"
+                                                      << r.output;
   // one line of error, nothing else but the input line that may precede it
   int other = 0;
   std::istringstream lines(r.output);

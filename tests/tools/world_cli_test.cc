@@ -1,11 +1,11 @@
 // `roverloop world`: statistics, export, --set, --dump-config and its errors, end to end.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sys/wait.h>
 
 #include "sim/mesh.h"
 
@@ -33,7 +33,8 @@ TEST(WorldCli, PrintsStatisticsAndExportsTheScene) {
   EXPECT_NE(out.find("F_k expected"), std::string::npos) << out;
   EXPECT_NE(out.find("rocks: "), std::string::npos);
   ASSERT_TRUE(fs::exists(glb));
-  std::tie(st, out) = run("world " + kDefault + " --set world.rocks.k=0.02 --export " + obj.string());
+  std::tie(st, out) =
+      run("world " + kDefault + " --set world.rocks.k=0.02 --export " + obj.string());
   ASSERT_EQ(st, 0) << out;
   EXPECT_NE(out.find("k = 0.020"), std::string::npos) << out;
   // the export reads back: terrain (301^2 vertices) + rocks + rover
