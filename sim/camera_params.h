@@ -16,6 +16,16 @@ struct CameraParams {
   double haze_optical_depth = 0.5;  // DOMAIN.md 3: 0.3-1; extinction exp(-tau d / 100 m)
   double read_noise_grey = 1.5;     // Gaussian read noise, grey levels (seeded)
   double near_m = 0.05, far_m = 60.0;
+  // sensor model
+  double gain = 1.0;               // exposure x gain on the rendered radiance
+  double electrons_per_grey = 20;  // shot noise: sigma = sqrt(grey / this); 0 = none
+  int motion_blur_subframes = 1;   // 1 = no blur; N renders averaged over the exposure
+  double exposure_ms = 30;         // shutter open time (motion blur)
+  double k1 = 0.0, k2 = 0.0;       // radial distortion (Brown: r' = r (1 + k1 r^2 + k2 r^4))
+  // rendering cost
+  double lod_cell_px = 8.0;  // coarsen terrain cells that project smaller than this; 0 = off
+  double rock_min_px = 1.0;  // rocks that project smaller than this are not drawn; 0 = all
+  int shadow_map_px = 2048;  // baked sun shadow map side; 0 = no shadows
 };
 template <class V>
 void visit_fields(CameraParams& p, V& v) {
@@ -33,6 +43,20 @@ void visit_fields(CameraParams& p, V& v) {
   v.field({"read_noise_grey", 0, 50, "grey", "Gaussian read noise"}, p.read_noise_grey);
   v.field({"near_m", 0.01, 1, "m", "near clipping distance"}, p.near_m);
   v.field({"far_m", 5, 1000, "m", "far clipping distance"}, p.far_m);
+  v.field({"gain", 0.05, 20, "", "exposure x gain"}, p.gain);
+  v.field({"electrons_per_grey", 0, 1e5, "e-/grey", "shot noise scale (0 = no shot noise)"},
+          p.electrons_per_grey);
+  v.field({"motion_blur_subframes", 1, 32, "", "renders averaged per frame (1 = no blur)"},
+          p.motion_blur_subframes);
+  v.field({"exposure_ms", 0, 1000, "ms", "exposure time for motion blur"}, p.exposure_ms);
+  v.field({"k1", -1, 1, "", "radial distortion r^2 coefficient"}, p.k1);
+  v.field({"k2", -1, 1, "", "radial distortion r^4 coefficient"}, p.k2);
+  v.field({"lod_cell_px", 0, 64, "px", "terrain level of detail threshold (0 = full detail)"},
+          p.lod_cell_px);
+  v.field({"rock_min_px", 0, 64, "px", "smallest rock drawn, projected diameter (0 = all)"},
+          p.rock_min_px);
+  v.field({"shadow_map_px", 0, 8192, "px", "baked shadow map size (0 = no shadows)"},
+          p.shadow_map_px);
 }
 
 }  // namespace roverloop::sim

@@ -5,7 +5,10 @@
 #include <GL/glext.h>
 #include <GL/osmesa.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <vector>
 
@@ -13,7 +16,31 @@ namespace roverloop::sim {
 
 Intrinsics Intrinsics::from(const CameraParams& p) {
   const double f = 0.5 * p.width_px / std::tan(0.5 * p.hfov_deg * M_PI / 180.0);
-  return {f, f, 0.5 * (p.width_px - 1), 0.5 * (p.height_px - 1), p.width_px, p.height_px};
+  return {f,    f,   0.5 * (p.width_px - 1), 0.5 * (p.height_px - 1), p.width_px, p.height_px,
+          p.k1, p.k2};
+}
+
+Eigen::Vector2d Intrinsics::project(const Eigen::Vector3d& pc) const {
+  const double x = pc.x() / pc.z(), y = pc.y() / pc.z(), r2 = x * x + y * y;
+  const double d = 1 + k1 * r2 + k2 * r2 * r2;
+  return {fx * x * d + cx, fy * y * d + cy};
+}
+
+cv::Mat Intrinsics::rays() const {
+  cv::Mat m(height, width, CV_32FC2);
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) {
+      const double xd = (u - cx) / fx, yd = (v - cy) / fy;
+      double x = xd, y = yd;
+      for (int it = 0; it < 20 && (k1 != 0 || k2 != 0); ++it) {  // fixed-point undistortion
+        const double r2 = x * x + y * y;
+        const double d = 1 + k1 * r2 + k2 * r2 * r2;
+        x = xd / d;
+        y = yd / d;
+      }
+      m.at<cv::Vec2f>(v, u) = cv::Vec2f(static_cast<float>(x), static_cast<float>(y));
+    }
+  return m;
 }
 
 Eigen::Isometry3d camera_in_body(const CameraParams& p) {
@@ -51,8 +78,8 @@ void main() {
   gl_Position = projection * v;
 })";
 
-// regolith and rock look: multi-scale value noise on the world position, pebbles, Lambert sun,
-// sky ambient, dust haze; outputs colour and (linear depth, id)
+// regolith and rock look: multi-scale value noise on the world position, pebbles, Lambert sun
+// with a baked shadow map, sky ambient, dust haze; outputs colour and (linear depth, id)
 const char* kFragment = R"(#version 330 core
 in vec3 world_pos;
 in vec3 world_normal;
@@ -63,6 +90,9 @@ uniform vec3 sun_dir;
 uniform vec3 sky;
 uniform float haze;
 uniform vec3 eye;
+uniform int use_shadow;
+uniform mat4 light_vp;
+uniform sampler2DShadow shadow_map;
 layout(location = 0) out vec4 colour;
 layout(location = 1) out vec2 depth_id;
 float hash(vec3 p) { p = fract(p * 0.3183099 + 0.1); p *= 17.0;
@@ -78,12 +108,25 @@ void main() {
   float pebble = smoothstep(0.78, 0.84, vnoise(world_pos * 23.0 + 7.0));
   vec3 a = albedo * (0.65 + 0.7 * t) * (1.0 - 0.45 * pebble);
   float lambert = max(dot(n, sun_dir), 0.0);
+  if (use_shadow != 0 && lambert > 0.0) {
+    vec4 ls = light_vp * vec4(world_pos, 1.0);
+    vec3 sc = ls.xyz * 0.5 + 0.5;
+    lambert *= texture(shadow_map, vec3(sc.xy, sc.z - 0.0004));
+  }
   vec3 c = a * (0.25 * sky / 200.0 + 1.1 * lambert) * 255.0;
   float dist = length(world_pos - eye);
   float fog = 1.0 - exp(-haze * dist / 100.0);
   colour = vec4(mix(c, sky, fog) / 255.0, 1.0);
   depth_id = vec2(view_depth, id);
 })";
+
+// the sun's view for the baked shadow map: depth only
+const char* kShadowVertex = R"(#version 330 core
+layout(location = 0) in vec3 position;
+uniform mat4 light_vp;
+void main() { gl_Position = light_vp * vec4(position, 1.0); })";
+const char* kShadowFragment = R"(#version 330 core
+void main() {})";
 
 GLuint compile(GLenum type, const char* src) {
   const GLuint s = glCreateShader(type);
@@ -99,38 +142,92 @@ GLuint compile(GLenum type, const char* src) {
   return s;
 }
 
+GLuint link(const char* vs, const char* fs) {
+  const GLuint prog = glCreateProgram();
+  const GLuint v = compile(GL_VERTEX_SHADER, vs), f = compile(GL_FRAGMENT_SHADER, fs);
+  glAttachShader(prog, v);
+  glAttachShader(prog, f);
+  glLinkProgram(prog);
+  glDeleteShader(v);
+  glDeleteShader(f);
+  GLint ok = 0;
+  glGetProgramiv(prog, GL_LINK_STATUS, &ok);
+  if (!ok) throw std::runtime_error("renderer: shader program does not link");
+  return prog;
+}
+
 Eigen::Matrix4f to_gl(const Eigen::Isometry3d& X) { return X.matrix().cast<float>(); }
 
-}  // namespace
+// DOMAIN.md 3: butterscotch sky at the zenith; lighter and dustier towards the horizon, which is
+// also the colour the haze fades the ground to
+const Eigen::Vector3f kZenith(200.f, 160.f, 120.f);
+const Eigen::Vector3f kHorizon(222.f, 188.f, 150.f);
 
-namespace {
+struct Box {
+  Eigen::Vector3f lo{1e30f, 1e30f, 1e30f}, hi{-1e30f, -1e30f, -1e30f};
+  void add(const Eigen::Vector3f& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  bool empty() const { return lo.x() > hi.x(); }
+};
+
+struct Range {  // a run of indices in an element buffer
+  size_t first = 0;
+  GLsizei count = 0;
+};
+
+// A square of terrain cells with its index runs at strides 1, 2, 4, ... (each run carries
+// skirts along its edges so that neighbours at other strides leave no cracks) and the rocks
+// whose centre lies on it.
+struct Tile {
+  Box box;                       // terrain and its rocks
+  std::vector<Range> levels;     // by stride 1, 2, 4, ...
+  Range rocks;                   // sorted by decreasing diameter
+  std::vector<float> diameters;  // of those rocks
+  std::vector<GLsizei> ends;     // index count up to and including each rock
+};
+
 struct GlDraw {
   GLuint vao = 0, vbo = 0, ibo = 0;
   GLsizei count = 0;
   Eigen::Vector3f albedo;
 };
+
+constexpr int kTileCells = 32;
+
 }  // namespace
 
 struct Renderer::Gl {
   OSMesaContext ctx = nullptr;
   std::vector<unsigned char> default_buffer;
   GLuint program = 0, fbo = 0, colour_rb = 0, depthid_rb = 0, depth_rb = 0;
+  GLuint shadow_program = 0, shadow_fbo = 0, shadow_tex = 0;
+  Eigen::Matrix4f light_vp = Eigen::Matrix4f::Identity();
   GlDraw terrain, rocks, rover;
+  std::vector<Tile> tiles;
+  std::vector<std::pair<float, const Tile*>> shown;  // visible tiles by distance, this view
+  std::map<std::string, GLint> uniforms;
   std::vector<unsigned char> rgba;
   std::vector<float> depthid;
+  std::vector<float> accum;           // sub-frame colour sum
+  std::vector<float> normal_table;    // 65536 standard normal draws (sensor noise)
+  std::vector<float> sigma_of_level;  // noise sigma (grey) by signal level 0..255
+  cv::Mat render_rays;                // normalised rays of the rendered (undistorted) camera
+  GLint loc(const char* name) {
+    auto it = uniforms.find(name);
+    if (it == uniforms.end())
+      it = uniforms.emplace(name, glGetUniformLocation(program, name)).first;
+    return it->second;
+  }
 };
 
-static GlDraw upload(const Mesh& m, float id, const std::vector<float>* ids,
-                     Eigen::Vector3f albedo) {
+namespace {
+
+GlDraw upload(const std::vector<float>& v, const std::vector<uint32_t>& idx,
+              Eigen::Vector3f albedo) {
   GlDraw d;
   d.albedo = albedo;
-  std::vector<float> v;
-  v.reserve(m.vertices.size() * 7);
-  for (size_t i = 0; i < m.vertices.size(); ++i) {
-    const Eigen::Vector3f n = i < m.normals.size() ? m.normals[i] : Eigen::Vector3f(0, 0, 1);
-    v.insert(v.end(), {m.vertices[i].x(), m.vertices[i].y(), m.vertices[i].z(), n.x(), n.y(), n.z(),
-                       ids ? (*ids)[i] : id});
-  }
   glGenVertexArrays(1, &d.vao);
   glBindVertexArray(d.vao);
   glGenBuffers(1, &d.vbo);
@@ -139,21 +236,167 @@ static GlDraw upload(const Mesh& m, float id, const std::vector<float>* ids,
                GL_STATIC_DRAW);
   glGenBuffers(1, &d.ibo);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, d.ibo);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER,
-               static_cast<GLsizeiptr>(m.indices.size() * sizeof(uint32_t)), m.indices.data(),
-               GL_STATIC_DRAW);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(uint32_t)),
+               idx.data(), GL_STATIC_DRAW);
   for (int a = 0; a < 3; ++a) glEnableVertexAttribArray(a);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float), nullptr);
   glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float),
                         reinterpret_cast<void*>(3 * sizeof(float)));
   glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, 7 * sizeof(float),
                         reinterpret_cast<void*>(6 * sizeof(float)));
-  d.count = static_cast<GLsizei>(m.indices.size());
+  d.count = static_cast<GLsizei>(idx.size());
   return d;
 }
 
+void push_vertex(std::vector<float>& v, const Eigen::Vector3f& p, const Eigen::Vector3f& n,
+                 float id) {
+  v.insert(v.end(), {p.x(), p.y(), p.z(), n.x(), n.y(), n.z(), id});
+}
+
+// Sample positions i0, i0 + s, ... up to and including i1.
+std::vector<int> samples(int i0, int i1, int s) {
+  std::vector<int> out;
+  for (int i = i0; i < i1; i += s) out.push_back(i);
+  out.push_back(i1);
+  return out;
+}
+
+// The terrain as tiles with levels of detail, in one vertex buffer (full-resolution grid first,
+// then skirt vertices) and one index buffer.
+GlDraw build_terrain(const Terrain& t, std::vector<Tile>& tiles) {
+  const Mesh full = t.mesh(1);
+  const int n = t.samples();
+  std::vector<float> v;
+  v.reserve(full.vertices.size() * 7 * 3 / 2);
+  for (size_t i = 0; i < full.vertices.size(); ++i)
+    push_vertex(v, full.vertices[i], full.normals[i], 0.f);
+  auto vid = [&](int i, int j) { return static_cast<uint32_t>(j * n + i); };
+  std::vector<uint32_t> idx;
+  const int cells = n - 1, per_side = (cells + kTileCells - 1) / kTileCells;
+  for (int tj = 0; tj < per_side; ++tj)
+    for (int ti = 0; ti < per_side; ++ti) {
+      Tile tile;
+      const int i0 = ti * kTileCells, i1 = std::min(cells, i0 + kTileCells);
+      const int j0 = tj * kTileCells, j1 = std::min(cells, j0 + kTileCells);
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) tile.box.add(full.vertices[vid(i, j)]);
+      for (int s = 1; s <= kTileCells; s *= 2) {
+        Range r{idx.size(), 0};
+        const std::vector<int> xs = samples(i0, i1, s), ys = samples(j0, j1, s);
+        for (size_t b = 0; b + 1 < ys.size(); ++b)
+          for (size_t a = 0; a + 1 < xs.size(); ++a) {
+            const uint32_t p = vid(xs[a], ys[b]), q = vid(xs[a + 1], ys[b]);
+            const uint32_t c = vid(xs[a], ys[b + 1]), d = vid(xs[a + 1], ys[b + 1]);
+            idx.insert(idx.end(), {p, q, d, p, d, c});
+          }
+        // skirts: each edge segment hangs a vertical strip below the surface, deep enough to
+        // cover the gap to a neighbour drawn at another stride
+        const float depth = static_cast<float>(0.05 + 0.5 * s * t.spacing());
+        auto skirt = [&](const std::vector<uint32_t>& edge) {
+          for (size_t k = 0; k + 1 < edge.size(); ++k) {
+            const uint32_t a = edge[k], b = edge[k + 1];
+            const uint32_t base = static_cast<uint32_t>(v.size() / 7);
+            for (uint32_t e : {a, b}) {
+              Eigen::Vector3f p = full.vertices[e];
+              p.z() -= depth;
+              push_vertex(v, p, full.normals[e], 0.f);
+            }
+            idx.insert(idx.end(), {a, b, base + 1, a, base + 1, base});
+          }
+        };
+        std::vector<uint32_t> south, north, west, east;
+        for (int x : xs) south.push_back(vid(x, j0)), north.push_back(vid(x, j1));
+        for (int y : ys) west.push_back(vid(i0, y)), east.push_back(vid(i1, y));
+        for (const auto* e : {&south, &north, &west, &east}) skirt(*e);
+        r.count = static_cast<GLsizei>(idx.size() - r.first);
+        tile.levels.push_back(r);
+        if (s >= std::max(i1 - i0, j1 - j0)) break;
+      }
+      tile.box.lo.z() -= 0.05f + 0.5f * kTileCells * static_cast<float>(t.spacing());
+      tiles.push_back(tile);
+    }
+  return upload(v, idx, {0.655f, 0.427f, 0.353f});  // DOMAIN.md 3: soil (167, 109, 90)
+}
+
+// All rocks in one buffer (ids per vertex), sorted by the tile under their centre.
+GlDraw build_rocks(const World& world, std::vector<Tile>& tiles) {
+  const Terrain& t = world.terrain();
+  const int cells = t.samples() - 1, per_side = (cells + kTileCells - 1) / kTileCells;
+  auto tile_of = [&](double x, double y) {
+    auto cell = [&](double c) {
+      return std::clamp(static_cast<int>((c + t.half_size()) / t.spacing()) / kTileCells, 0,
+                        per_side - 1);
+    };
+    return cell(y) * per_side + cell(x);
+  };
+  std::vector<std::vector<const Rock*>> by_tile(tiles.size());
+  for (const Rock& r : world.rocks()) by_tile[tile_of(r.base.x(), r.base.y())].push_back(&r);
+  for (auto& rocks : by_tile)
+    std::stable_sort(rocks.begin(), rocks.end(),
+                     [](const Rock* a, const Rock* b) { return a->diameter_m > b->diameter_m; });
+  std::vector<float> v;
+  std::vector<uint32_t> idx;
+  for (size_t k = 0; k < tiles.size(); ++k) {
+    tiles[k].rocks.first = idx.size();
+    for (const Rock* r : by_tile[k]) {
+      Mesh m;
+      append_transformed(m, r->mesh, world.rock_pose(*r).cast<float>());
+      const uint32_t base = static_cast<uint32_t>(v.size() / 7);
+      for (size_t i = 0; i < m.vertices.size(); ++i) {
+        push_vertex(v, m.vertices[i], m.normals[i], static_cast<float>(r->id));
+        tiles[k].box.add(m.vertices[i]);
+      }
+      for (uint32_t i : m.indices) idx.push_back(base + i);
+      tiles[k].diameters.push_back(static_cast<float>(r->diameter_m));
+      tiles[k].ends.push_back(static_cast<GLsizei>(idx.size() - tiles[k].rocks.first));
+    }
+    tiles[k].rocks.count = static_cast<GLsizei>(idx.size() - tiles[k].rocks.first);
+  }
+  if (idx.empty()) return {};
+  return upload(v, idx, {0.373f, 0.341f, 0.357f});  // DOMAIN.md 3: rock (95, 87, 91)
+}
+
+GlDraw build_mesh(const Mesh& m, float id, Eigen::Vector3f albedo) {
+  std::vector<float> v;
+  for (size_t i = 0; i < m.vertices.size(); ++i)
+    push_vertex(v, m.vertices[i], i < m.normals.size() ? m.normals[i] : Eigen::Vector3f(0, 0, 1),
+                id);
+  return upload(v, m.indices, albedo);
+}
+
+Eigen::Vector3f sun_direction(const CameraParams& p) {
+  const double az = p.sun_azimuth_deg * M_PI / 180, el = p.sun_elevation_deg * M_PI / 180;
+  return Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el))
+      .cast<float>();
+}
+
+// An orthographic view from the sun that holds `box`; maps to GL clip space.
+Eigen::Matrix4f sun_view_projection(const Eigen::Vector3f& sun, const Box& box) {
+  const Eigen::Vector3f f = -sun;  // looking along the light
+  const Eigen::Vector3f right = f.cross(Eigen::Vector3f::UnitZ()).normalized();
+  const Eigen::Vector3f up = right.cross(f);
+  Eigen::Matrix3f R;
+  R.row(0) = right;
+  R.row(1) = up;
+  R.row(2) = -f;
+  Box lb;
+  for (int c = 0; c < 8; ++c)
+    lb.add(R * Eigen::Vector3f(c & 1 ? box.hi.x() : box.lo.x(), c & 2 ? box.hi.y() : box.lo.y(),
+                               c & 4 ? box.hi.z() : box.lo.z()));
+  Eigen::Matrix4f M = Eigen::Matrix4f::Identity();
+  for (int a = 0; a < 3; ++a) {
+    const float mid = 0.5f * (lb.lo[a] + lb.hi[a]), half = 0.5f * (lb.hi[a] - lb.lo[a]) + 0.01f;
+    const float sign = a == 2 ? -1.f : 1.f;  // GL depth grows away from the sun
+    M.block<1, 3>(a, 0) = sign * R.row(a) / half;
+    M(a, 3) = -sign * mid / half;
+  }
+  return M;
+}
+
+}  // namespace
+
 Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
-    : p_(p), K_(Intrinsics::from(p)), gl_(std::make_unique<Gl>()), noise_(seed) {
+    : p_(p), K_(Intrinsics::from(p)), Kr_(K_), gl_(std::make_unique<Gl>()), noise_(seed) {
   const int attribs[] = {OSMESA_FORMAT,
                          OSMESA_RGBA,
                          OSMESA_DEPTH_BITS,
@@ -177,14 +420,38 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
   info_ = std::string(reinterpret_cast<const char*>(glGetString(GL_VENDOR))) + " / " +
           reinterpret_cast<const char*>(glGetString(GL_RENDERER)) + " / " +
           reinterpret_cast<const char*>(glGetString(GL_VERSION));
+  gl_->program = link(kVertex, kFragment);
+  std::normal_distribution<float> normal(0.f, 1.f);
+  gl_->normal_table.resize(65536);
+  for (float& z : gl_->normal_table) z = normal(noise_);
+  for (int level = 0; level < 256; ++level)
+    gl_->sigma_of_level.push_back(static_cast<float>(
+        std::sqrt(p.read_noise_grey * p.read_noise_grey +
+                  (p.electrons_per_grey > 0 ? level / p.electrons_per_grey : 0.0))));
 
-  gl_->program = glCreateProgram();
-  glAttachShader(gl_->program, compile(GL_VERTEX_SHADER, kVertex));
-  glAttachShader(gl_->program, compile(GL_FRAGMENT_SHADER, kFragment));
-  glLinkProgram(gl_->program);
-  GLint ok = 0;
-  glGetProgramiv(gl_->program, GL_LINK_STATUS, &ok);
-  if (!ok) throw std::runtime_error("renderer: shader program does not link");
+  // distortion: render a pinhole view wide enough to hold every distorted pixel's ray, then
+  // remap; map_ gives each output pixel its position in the rendered image
+  if (p.k1 != 0 || p.k2 != 0) {
+    Kr_.k1 = Kr_.k2 = 0;
+    const cv::Mat rays = K_.rays();
+    double reach = 0;  // largest |x| / x_max, |y| / y_max over the output's rays
+    for (int v = 0; v < K_.height; ++v)
+      for (int u = 0; u < K_.width; ++u) {
+        const cv::Vec2f r = rays.at<cv::Vec2f>(v, u);
+        reach = std::max({reach, std::abs(r[0]) * K_.fx / (K_.cx + 0.5),
+                          std::abs(r[1]) * K_.fy / (K_.cy + 0.5)});
+      }
+    Kr_.fx = K_.fx / std::max(1.0, reach);
+    Kr_.fy = K_.fy / std::max(1.0, reach);
+    map_.create(K_.height, K_.width, CV_32FC2);
+    for (int v = 0; v < K_.height; ++v)
+      for (int u = 0; u < K_.width; ++u) {
+        const cv::Vec2f r = rays.at<cv::Vec2f>(v, u);
+        map_.at<cv::Vec2f>(v, u) = cv::Vec2f(static_cast<float>(Kr_.fx * r[0] + Kr_.cx),
+                                             static_cast<float>(Kr_.fy * r[1] + Kr_.cy));
+      }
+  }
+  gl_->render_rays = Kr_.rays();
 
   // off-screen framebuffer: colour, (linear depth, id), depth
   glGenFramebuffers(1, &gl_->fbo);
@@ -205,18 +472,55 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw std::runtime_error("renderer: the off-screen framebuffer is incomplete");
 
-  // meshes: the terrain, all rocks in one buffer (ids per vertex), the rover
-  gl_->terrain = upload(world.terrain().mesh(1), 0.f, nullptr, {0.655f, 0.427f, 0.353f});
-  Mesh rocks;
-  std::vector<float> ids;
-  for (const Rock& r : world.rocks()) {
-    append_transformed(rocks, r.mesh, world.rock_pose(r).cast<float>());
-    ids.resize(rocks.vertices.size(), static_cast<float>(r.id));
-  }
-  if (!rocks.indices.empty()) gl_->rocks = upload(rocks, 0.f, &ids, {0.373f, 0.341f, 0.357f});
-  gl_->rover =
-      upload(world.rover_mesh(), static_cast<float>(kRoverId), nullptr, {0.8f, 0.8f, 0.78f});
+  terrain_spacing_ = static_cast<float>(world.terrain().spacing());
+  gl_->terrain = build_terrain(world.terrain(), gl_->tiles);
+  gl_->rocks = build_rocks(world, gl_->tiles);
+  gl_->rover = build_mesh(world.rover_mesh(), static_cast<float>(kRoverId), {0.8f, 0.8f, 0.78f});
   glEnable(GL_DEPTH_TEST);
+
+  // the sun's shadows on the static world (terrain and rocks), baked once
+  if (p.shadow_map_px > 0) {
+    Box all;
+    for (const Tile& t : gl_->tiles) all.add(t.box.lo), all.add(t.box.hi);
+    gl_->light_vp = sun_view_projection(sun_direction(p), all);
+    gl_->shadow_program = link(kShadowVertex, kShadowFragment);
+    glGenTextures(1, &gl_->shadow_tex);
+    glBindTexture(GL_TEXTURE_2D, gl_->shadow_tex);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, p.shadow_map_px, p.shadow_map_px, 0,
+                 GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+    glGenFramebuffers(1, &gl_->shadow_fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, gl_->shadow_fbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, gl_->shadow_tex, 0);
+    glDrawBuffer(GL_NONE);
+    glReadBuffer(GL_NONE);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error("renderer: the shadow-map framebuffer is incomplete");
+    glViewport(0, 0, p.shadow_map_px, p.shadow_map_px);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(1.5f, 2.f);
+    glUseProgram(gl_->shadow_program);
+    glUniformMatrix4fv(glGetUniformLocation(gl_->shadow_program, "light_vp"), 1, GL_FALSE,
+                       gl_->light_vp.data());
+    for (const GlDraw* d : {&gl_->terrain, &gl_->rocks}) {
+      if (!d->count) continue;
+      glBindVertexArray(d->vao);
+      for (const Tile& t : gl_->tiles) {
+        const Range& r = d == &gl_->terrain ? t.levels.front() : t.rocks;
+        if (r.count)
+          glDrawElements(GL_TRIANGLES, r.count, GL_UNSIGNED_INT,
+                         reinterpret_cast<void*>(r.first * sizeof(uint32_t)));
+      }
+    }
+    glFinish();
+    glDisable(GL_POLYGON_OFFSET_FILL);
+  }
   glViewport(0, 0, p.width_px, p.height_px);
 }
 
@@ -224,92 +528,232 @@ Renderer::~Renderer() {
   if (gl_ && gl_->ctx) OSMesaDestroyContext(gl_->ctx);
 }
 
-void Renderer::render(const Eigen::Isometry3d& X_WC, const Eigen::Isometry3d& X_WB,
-                      CameraImage& out) {
+void Renderer::draw_scene(const View& view_pose) {
   const int w = p_.width_px, h = p_.height_px;
-  OSMesaMakeCurrent(gl_->ctx, gl_->default_buffer.data(), GL_UNSIGNED_BYTE, w, h);
   glBindFramebuffer(GL_FRAMEBUFFER, gl_->fbo);
-  // sky: butterscotch (DOMAIN.md 3); cleared id = sky, depth 0
-  const float sky[3] = {200.f, 160.f, 120.f};
-  const float clear_colour[4] = {sky[0] / 255.f, sky[1] / 255.f, sky[2] / 255.f, 1.f};
+  const float clear_colour[4] = {kZenith.x() / 255.f, kZenith.y() / 255.f, kZenith.z() / 255.f,
+                                 1.f};
   const float clear_depthid[4] = {0.f, static_cast<float>(kSkyId), 0.f, 0.f};
   glClearBufferfv(GL_COLOR, 0, clear_colour);
   glClearBufferfv(GL_COLOR, 1, clear_depthid);
   glClear(GL_DEPTH_BUFFER_BIT);
 
   // view: world -> OpenCV camera -> GL camera (y and z flipped); projection from intrinsics
+  const Eigen::Isometry3d X_CW = view_pose.X_WC.inverse();
   Eigen::Matrix4f cv2gl = Eigen::Matrix4f::Identity();
   cv2gl(1, 1) = cv2gl(2, 2) = -1;
-  const Eigen::Matrix4f view = cv2gl * to_gl(X_WC.inverse());
+  const Eigen::Matrix4f view = cv2gl * to_gl(X_CW);
   const float n = static_cast<float>(p_.near_m), f = static_cast<float>(p_.far_m);
   Eigen::Matrix4f P = Eigen::Matrix4f::Zero();
-  P(0, 0) = static_cast<float>(2 * K_.fx / w);
-  P(0, 2) = static_cast<float>(1 - 2 * (K_.cx + 0.5) / w);
-  P(1, 1) = static_cast<float>(2 * K_.fy / h);
-  P(1, 2) = static_cast<float>(2 * (K_.cy + 0.5) / h - 1);
+  P(0, 0) = static_cast<float>(2 * Kr_.fx / w);
+  P(0, 2) = static_cast<float>(1 - 2 * (Kr_.cx + 0.5) / w);
+  P(1, 1) = static_cast<float>(2 * Kr_.fy / h);
+  P(1, 2) = static_cast<float>(2 * (Kr_.cy + 0.5) / h - 1);
   P(2, 2) = -(f + n) / (f - n);
   P(2, 3) = -2 * f * n / (f - n);
   P(3, 2) = -1;
   glUseProgram(gl_->program);
-  auto loc = [&](const char* name) { return glGetUniformLocation(gl_->program, name); };
-  glUniformMatrix4fv(loc("view"), 1, GL_FALSE, view.data());
-  glUniformMatrix4fv(loc("projection"), 1, GL_FALSE, P.data());
-  const double az = p_.sun_azimuth_deg * M_PI / 180, el = p_.sun_elevation_deg * M_PI / 180;
-  glUniform3f(loc("sun_dir"), static_cast<float>(std::cos(el) * std::cos(az)),
-              static_cast<float>(std::cos(el) * std::sin(az)), static_cast<float>(std::sin(el)));
-  glUniform3f(loc("sky"), sky[0], sky[1], sky[2]);
-  glUniform1f(loc("haze"), static_cast<float>(p_.haze_optical_depth));
-  const Eigen::Vector3f eye = X_WC.translation().cast<float>();
-  glUniform3f(loc("eye"), eye.x(), eye.y(), eye.z());
-  auto draw = [&](const GlDraw& d, const Eigen::Matrix4f& model) {
-    if (!d.count) return;
-    glUniformMatrix4fv(loc("model"), 1, GL_FALSE, model.data());
-    glUniform3f(loc("albedo"), d.albedo.x(), d.albedo.y(), d.albedo.z());
+  glUniformMatrix4fv(gl_->loc("view"), 1, GL_FALSE, view.data());
+  glUniformMatrix4fv(gl_->loc("projection"), 1, GL_FALSE, P.data());
+  const Eigen::Vector3f sun = sun_direction(p_);
+  glUniform3f(gl_->loc("sun_dir"), sun.x(), sun.y(), sun.z());
+  glUniform3f(gl_->loc("sky"), kHorizon.x(), kHorizon.y(), kHorizon.z());
+  glUniform1f(gl_->loc("haze"), static_cast<float>(p_.haze_optical_depth));
+  const Eigen::Vector3f eye = view_pose.X_WC.translation().cast<float>();
+  glUniform3f(gl_->loc("eye"), eye.x(), eye.y(), eye.z());
+  glUniform1i(gl_->loc("use_shadow"), gl_->shadow_tex ? 1 : 0);
+  if (gl_->shadow_tex) {
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, gl_->shadow_tex);
+    glUniform1i(gl_->loc("shadow_map"), 0);
+    glUniformMatrix4fv(gl_->loc("light_vp"), 1, GL_FALSE, gl_->light_vp.data());
+  }
+  auto use = [&](const GlDraw& d, const Eigen::Matrix4f& model) {
+    glUniformMatrix4fv(gl_->loc("model"), 1, GL_FALSE, model.data());
+    glUniform3f(gl_->loc("albedo"), d.albedo.x(), d.albedo.y(), d.albedo.z());
     glBindVertexArray(d.vao);
-    glDrawElements(GL_TRIANGLES, d.count, GL_UNSIGNED_INT, nullptr);
   };
-  draw(gl_->terrain, Eigen::Matrix4f::Identity());
-  draw(gl_->rocks, Eigen::Matrix4f::Identity());
-  draw(gl_->rover, to_gl(X_WB));
+  auto draw = [&](const Range& r, size_t& counter) {
+    glDrawElements(GL_TRIANGLES, r.count, GL_UNSIGNED_INT,
+                   reinterpret_cast<void*>(r.first * sizeof(uint32_t)));
+    counter += static_cast<size_t>(r.count) / 3;
+  };
 
-  // read back (GL rows are bottom-up)
-  gl_->rgba.resize(static_cast<size_t>(w) * h * 4);
-  gl_->depthid.resize(static_cast<size_t>(w) * h * 2);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadBuffer(GL_COLOR_ATTACHMENT0);
-  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, gl_->rgba.data());
-  glReadBuffer(GL_COLOR_ATTACHMENT1);
-  glReadPixels(0, 0, w, h, GL_RG, GL_FLOAT, gl_->depthid.data());
-  out.rgb.create(h, w, CV_8UC3);
-  out.depth_m.create(h, w, CV_32F);
-  out.instances.create(h, w, CV_16U);
-  std::normal_distribution<float> g(0.f, static_cast<float>(p_.read_noise_grey));
-  const bool noisy = p_.read_noise_grey > 0;
-  for (int r = 0; r < h; ++r) {
-    const unsigned char* src = &gl_->rgba[static_cast<size_t>(h - 1 - r) * w * 4];
-    const float* di = &gl_->depthid[static_cast<size_t>(h - 1 - r) * w * 2];
-    cv::Vec3b* dst = out.rgb.ptr<cv::Vec3b>(r);
-    float* dep = out.depth_m.ptr<float>(r);
-    uint16_t* ids = out.instances.ptr<uint16_t>(r);
-    for (int c = 0; c < w; ++c) {
-      for (int k = 0; k < 3; ++k) {
-        const float v = src[4 * c + k] + (noisy ? g(noise_) : 0.f);
-        dst[c][k] = static_cast<unsigned char>(std::clamp(std::lround(v), 0L, 255L));
-      }
-      const uint16_t id = static_cast<uint16_t>(std::lround(di[2 * c + 1]));
-      ids[c] = id;
-      dep[c] = id == kSkyId ? 0.f : di[2 * c];
+  // cull tiles outside the view frustum (in the OpenCV camera frame), pick each visible tile's
+  // stride from its distance: the coarsest whose cells still project under lod_cell_px
+  const Eigen::Matrix3f R = X_CW.linear().cast<float>();
+  const Eigen::Vector3f t = X_CW.translation().cast<float>();
+  const float xl = static_cast<float>((-0.5 - Kr_.cx) / Kr_.fx);
+  const float xr = static_cast<float>((w - 0.5 - Kr_.cx) / Kr_.fx);
+  const float yt = static_cast<float>((-0.5 - Kr_.cy) / Kr_.fy);
+  const float yb = static_cast<float>((h - 0.5 - Kr_.cy) / Kr_.fy);
+  auto visible = [&](const Box& b) {
+    bool out[6] = {true, true, true, true, true, true};
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3f q =
+          R * Eigen::Vector3f(c & 1 ? b.hi.x() : b.lo.x(), c & 2 ? b.hi.y() : b.lo.y(),
+                              c & 4 ? b.hi.z() : b.lo.z()) +
+          t;
+      out[0] &= q.z() < n;
+      out[1] &= q.z() > f;
+      out[2] &= q.x() < xl * q.z();
+      out[3] &= q.x() > xr * q.z();
+      out[4] &= q.y() < yt * q.z();
+      out[5] &= q.y() > yb * q.z();
+    }
+    return !(out[0] || out[1] || out[2] || out[3] || out[4] || out[5]);
+  };
+  // visible tiles, nearest first (the depth test then rejects hidden fragments early)
+  auto& shown = gl_->shown;
+  shown.clear();
+  for (const Tile& tile : gl_->tiles)
+    if (visible(tile.box)) {
+      const Eigen::Vector3f nearest = eye.cwiseMax(tile.box.lo).cwiseMin(tile.box.hi);
+      shown.push_back({std::max((nearest - eye).norm(), 1e-3f), &tile});
+    }
+  std::sort(shown.begin(), shown.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  const float fx = static_cast<float>(Kr_.fx);
+  if (gl_->rocks.count) {  // rocks first: they hide terrain; those under rock_min_px are left out
+    use(gl_->rocks, Eigen::Matrix4f::Identity());
+    for (const auto& [d, tile] : shown) {
+      const float d_min = static_cast<float>(p_.rock_min_px) * d / fx;
+      const auto last = std::partition_point(tile->diameters.begin(), tile->diameters.end(),
+                                             [&](float dia) { return dia >= d_min; });
+      const size_t n_rocks = static_cast<size_t>(last - tile->diameters.begin());
+      if (n_rocks) draw({tile->rocks.first, tile->ends[n_rocks - 1]}, triangles_.rocks);
     }
   }
-  cv::Mat grey(h, w, CV_8UC1);
+  use(gl_->terrain, Eigen::Matrix4f::Identity());
+  for (const auto& [d, tile] : shown) {
+    size_t level = 0;
+    if (p_.lod_cell_px > 0) {
+      auto cell_px = [&](size_t l) {  // a cell's projected size at level l
+        return fx * terrain_spacing_ * static_cast<float>(1 << l) / d;
+      };
+      while (level + 1 < tile->levels.size() &&
+             cell_px(level + 1) <= static_cast<float>(p_.lod_cell_px))
+        ++level;
+    }
+    draw(tile->levels[level], triangles_.terrain);
+  }
+  use(gl_->rover, to_gl(view_pose.X_WB));
+  draw({0, gl_->rover.count}, triangles_.rover);
+}
+
+void Renderer::render(const Eigen::Isometry3d& X_WC, const Eigen::Isometry3d& X_WB,
+                      CameraImage& out) {
+  const View v{X_WC, X_WB};
+  render(v, v, out);
+}
+
+void Renderer::render(const View& open, const View& close, CameraImage& out) {
+  const int w = p_.width_px, h = p_.height_px;
+  const size_t npx = static_cast<size_t>(w) * h;
+  if (OSMesaGetCurrentContext() != gl_->ctx)  // another renderer drew last
+    OSMesaMakeCurrent(gl_->ctx, gl_->default_buffer.data(), GL_UNSIGNED_BYTE, w, h);
+  triangles_ = {};
+  gl_->rgba.resize(npx * 4);
+  gl_->depthid.resize(npx * 2);
+  gl_->accum.assign(npx * 3, 0.f);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  const int subframes = std::max(1, p_.motion_blur_subframes);
+  const Eigen::Quaterniond qc_open(open.X_WC.rotation()), qc_close(close.X_WC.rotation());
+  const Eigen::Quaterniond qb_open(open.X_WB.rotation()), qb_close(close.X_WB.rotation());
+  for (int s = 0; s < subframes; ++s) {
+    // sub-frames spread over the exposure; the last one is the closing pose
+    const double a = subframes == 1 ? 1.0 : static_cast<double>(s + 1) / subframes;
+    View v;
+    v.X_WC =
+        Eigen::Translation3d((1 - a) * open.X_WC.translation() + a * close.X_WC.translation()) *
+        qc_open.slerp(a, qc_close);
+    v.X_WB =
+        Eigen::Translation3d((1 - a) * open.X_WB.translation() + a * close.X_WB.translation()) *
+        qb_open.slerp(a, qb_close);
+    draw_scene(v);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, gl_->rgba.data());
+    glReadBuffer(GL_COLOR_ATTACHMENT1);
+    glReadPixels(0, 0, w, h, GL_RG, GL_FLOAT, gl_->depthid.data());
+    // sky: from the zenith colour to the dusty horizon by the ray's elevation
+    const Eigen::Matrix3f R_WC = v.X_WC.linear().cast<float>();
+    for (int r = 0; r < h; ++r) {
+      const unsigned char* src = &gl_->rgba[static_cast<size_t>(h - 1 - r) * w * 4];
+      const float* di = &gl_->depthid[static_cast<size_t>(h - 1 - r) * w * 2];
+      float* acc = &gl_->accum[static_cast<size_t>(r) * w * 3];
+      const cv::Vec2f* ray = gl_->render_rays.ptr<cv::Vec2f>(r);
+      for (int c = 0; c < w; ++c) {
+        if (di[2 * c + 1] > kSkyId - 0.5f) {
+          const Eigen::Vector3f d = R_WC * Eigen::Vector3f(ray[c][0], ray[c][1], 1.f);
+          const float up = std::max(0.f, d.z() / d.norm());
+          const Eigen::Vector3f sky = kZenith + (kHorizon - kZenith) * std::exp(-up / 0.2f);
+          for (int k = 0; k < 3; ++k) acc[3 * c + k] += sky[k];
+        } else {
+          for (int k = 0; k < 3; ++k) acc[3 * c + k] += src[4 * c + k];
+        }
+      }
+    }
+  }
+  // linear depth and ids of the closing pose, rows top-down
+  out.depth_m.create(h, w, CV_32F);
+  out.instances.create(h, w, CV_16U);
+  cv::Mat depth = out.depth_m, ids = out.instances;
+  for (int r = 0; r < h; ++r) {
+    const float* di = &gl_->depthid[static_cast<size_t>(h - 1 - r) * w * 2];
+    float* dep = depth.ptr<float>(r);
+    uint16_t* id = ids.ptr<uint16_t>(r);
+    for (int c = 0; c < w; ++c) {
+      id[c] = static_cast<uint16_t>(std::lround(di[2 * c + 1]));
+      dep[c] = id[c] == kSkyId ? 0.f : di[2 * c];
+    }
+  }
+  cv::Mat colour(h, w, CV_32FC3, gl_->accum.data());
+  if (subframes > 1) colour *= 1.0 / subframes;
+  if (!map_.empty()) {  // radial distortion: resample the wide pinhole render
+    cv::Mat c2, d2, i2;
+    cv::remap(colour, c2, map_, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::remap(depth, d2, map_, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, 0);
+    cv::remap(ids, i2, map_, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, kSkyId);
+    colour = c2;
+    depth = d2;
+    ids = i2;
+  }
+  out.depth_m = depth;
+  out.instances = ids;
+
+  // sensor: gain, shot noise (Poisson, as a Gaussian of variance signal / e-per-grey) and read
+  // noise, one draw per channel, quantised to 8 bits. Standard normal draws come from a table
+  // filled by the seeded generator at start, indexed by 16 random bits per draw.
+  out.rgb.create(h, w, CV_8UC3);
+  const bool noisy = p_.read_noise_grey > 0 || p_.electrons_per_grey > 0;
+  const float gain = static_cast<float>(p_.gain);
+  uint64_t bits = 0;
+  int left = 0;
+  for (int r = 0; r < h; ++r) {
+    const cv::Vec3f* src = colour.ptr<cv::Vec3f>(r);
+    cv::Vec3b* dst = out.rgb.ptr<cv::Vec3b>(r);
+    for (int c = 0; c < w; ++c)
+      for (int k = 0; k < 3; ++k) {
+        float v = src[c][k] * gain;
+        if (noisy) {
+          if (left == 0) bits = noise_(), left = 4;
+          const float z = gl_->normal_table[bits & 0xffff];
+          bits >>= 16;
+          --left;
+          const int level = std::clamp(static_cast<int>(v), 0, 255);
+          v += gl_->sigma_of_level[static_cast<size_t>(level)] * z;
+        }
+        dst[c][k] = static_cast<unsigned char>(std::clamp(v, 0.f, 255.f) + 0.5f);
+      }
+  }
+  out.gray.create(h, w, CV_8UC1);
   for (int r = 0; r < h; ++r) {
     const cv::Vec3b* s = out.rgb.ptr<cv::Vec3b>(r);
-    unsigned char* d = grey.ptr<unsigned char>(r);
-    for (int c = 0; c < w; ++c)  // ITU-R BT.601 luma, as cv::COLOR_RGB2GRAY
-      d[c] = static_cast<unsigned char>(
-          std::lround(0.299 * s[c][0] + 0.587 * s[c][1] + 0.114 * s[c][2]));
+    unsigned char* d = out.gray.ptr<unsigned char>(r);
+    for (int c = 0; c < w; ++c)  // ITU-R BT.601 luma in 14-bit fixed point, as cv::COLOR_RGB2GRAY
+      d[c] = static_cast<unsigned char>((4899 * s[c][0] + 9617 * s[c][1] + 1868 * s[c][2] + 8192) >>
+                                        14);
   }
-  out.gray = grey;
 }
 
 }  // namespace roverloop::sim

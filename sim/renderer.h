@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "sim/camera_params.h"
 #include "sim/world.h"
@@ -18,7 +19,12 @@ namespace roverloop::sim {
 struct Intrinsics {
   double fx, fy, cx, cy;
   int width, height;
+  double k1 = 0, k2 = 0;  // radial distortion (Brown), applied to normalised coordinates
   static Intrinsics from(const CameraParams& p);
+  // Pixel of a point in the camera frame (z > 0), distortion included.
+  Eigen::Vector2d project(const Eigen::Vector3d& pc) const;
+  // Normalised undistorted ray (x/z, y/z) of each pixel, CV_32FC2 (inverts the distortion).
+  cv::Mat rays() const;
 };
 
 struct CameraImage {
@@ -43,16 +49,34 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
+  struct View {
+    Eigen::Isometry3d X_WC;  // camera in world
+    Eigen::Isometry3d X_WB;  // rover in world
+  };
   // Renders the view from X_WC (camera in world) with the rover at X_WB.
   void render(const Eigen::Isometry3d& X_WC, const Eigen::Isometry3d& X_WB, CameraImage& out);
+  // With motion blur: the shutter opens at `open` and closes at `close`; colour is the average of
+  // the scene's motion_blur_subframes renders in between, depth and ids are those at `close`.
+  void render(const View& open, const View& close, CameraImage& out);
 
   const std::string& gl_info() const { return info_; }  // vendor, renderer, version
   const Intrinsics& intrinsics() const { return K_; }
+  struct Triangles {
+    size_t terrain = 0, rocks = 0, rover = 0;
+  };
+  // Triangles drawn for the last frame (all sub-frames).
+  const Triangles& last_triangles() const { return triangles_; }
 
  private:
   struct Gl;
+  void draw_scene(const View& v);  // into the framebuffer, from the undistorted camera Kr_
   CameraParams p_;
-  Intrinsics K_;
+  Intrinsics K_;   // the output camera
+  Intrinsics Kr_;  // the rendered pinhole camera (wider than K_ when distortion is on)
+  cv::Mat map_;    // output pixel -> rendered pixel (CV_32FC2) when distortion is on
+  Triangles triangles_;
+  float terrain_spacing_ = 0.1f;
+
   std::unique_ptr<Gl> gl_;
   std::string info_;
   std::mt19937_64 noise_;

@@ -140,3 +140,10 @@ void Rover::update_state(double dt, double time_s) {
 }
 
 }  // namespace roverloop::sim
+
+namespace roverloop::sim {
+void Rover::restart_clock() {
+  history_.clear();
+  s_.odo_left_m = s_.odo_right_m = 0;
+}
+}  // namespace roverloop::sim

@@ -47,6 +47,7 @@ class Rover {
   void command(double left_mps, double right_mps);  // belt speed set-points, clamped to the limit
   void apply_forces(double dt);                     // before the physics step
   void update_state(double dt, double time_s);      // after it
+  void restart_clock();  // after settling: odometry and stuck history start again at t = 0
   const RoverState& state() const { return s_; }
   const btRigidBody* body() const { return body_.get(); }
   const RoverParams& params() const { return p_; }

@@ -119,6 +119,12 @@ World::World(const WorldScenario& sc)
   start.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
   rover_ = std::make_unique<Rover>(sc.rover, world_.get(), start, static_cast<uint64_t>(sc.seed));
   rover_->update_state(0.0, 0.0);
+  // let the suspension settle with the tracks still, then start the clock: t = 0 is at rest
+  const int settle = static_cast<int>(std::lround(sc.physics.settle_s * sc.physics.rate_hz));
+  for (int i = 0; i < settle; ++i) step();
+  tick_ = 0;
+  rover_->restart_clock();
+  contacts_.clear();
 }
 
 World::~World() {

@@ -192,12 +192,14 @@ void visit_fields(RoverParams& p, V& v) {
 struct PhysicsParams {
   int rate_hz = 240;  // fixed physics timestep 1/rate_hz; never wall-clock
   int solver_iterations = 10;
+  double settle_s = 0.5;  // simulated before t = 0 with the tracks still, so the start is at rest
 };
 template <class V>
 void visit_fields(PhysicsParams& p, V& v) {
   v.field({"rate_hz", 60, 2000, "Hz", "physics rate (fixed step)"}, p.rate_hz);
   v.field({"solver_iterations", 1, 100, "", "Bullet constraint solver iterations"},
           p.solver_iterations);
+  v.field({"settle_s", 0, 10, "s", "settling time before the clock starts"}, p.settle_s);
 }
 
 // What the world issue's part of a scenario file holds.

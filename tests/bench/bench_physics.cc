@@ -2,7 +2,6 @@
 // its 10 ray contacts) at 240 Hz, one thread: time per step and simulated seconds per second.
 #include <benchmark/benchmark.h>
 
-#include "sim/renderer.h"
 #include "sim/scenario_file.h"
 #include "sim/world.h"
 
@@ -42,19 +41,5 @@ static void BM_Physics60s(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_Physics60s)->Unit(benchmark::kMillisecond)->Iterations(3);
-
-// one camera frame of the default world: draw + readback + noise (no shadows, no LOD yet)
-static void BM_RenderFrame(benchmark::State& st) {
-  const sim::WorldScenario s = default_world();
-  sim::World w(s);
-  sim::Renderer r(s.camera, w, 1);
-  const Eigen::Isometry3d X_BC = sim::camera_in_body(s.camera);
-  sim::CameraImage img;
-  for (auto _ : st) {
-    r.render(w.rover().X_WB * X_BC, w.rover().X_WB, img);
-    benchmark::DoNotOptimize(img.gray.data);
-  }
-}
-BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 BENCHMARK_MAIN();

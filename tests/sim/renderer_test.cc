@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <opencv2/imgproc.hpp>
 
+#include "sim/ground_truth.h"
 #include "test_scenarios.h"
 
 namespace roverloop::sim {
@@ -80,6 +82,131 @@ TEST(Renderer, SameSceneAndSeedRenderByteIdenticalFramesNoiseIncluded) {
   EXPECT_EQ(cv::norm(a.rgb, b.rgb, cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(a.depth_m, b.depth_m, cv::NORM_INF), 0.0);
   EXPECT_GT(cv::norm(b.rgb, c.rgb, cv::NORM_INF), 0.0);
+}
+
+// A textured world for the flow tests: gentle relief and a few rocks, no sensor noise
+WorldScenario textured() {
+  WorldScenario s = rock_ahead();
+  s.world.terrain.rms_slope_deg = 3.0;
+  s.world.rocks.explicit_rocks.push_back({-5.0 + 3.0, -0.8, 0.4, 0.3, true});
+  s.camera.read_noise_grey = 0;
+  s.camera.electrons_per_grey = 0;
+  return s;
+}
+
+TEST(GroundTruth, WarpingTheNextFrameBackWithTheFlowReproducesTheFrame) {
+  const WorldScenario s = textured();
+  World w(s);
+  Renderer r(s.camera, w, 1);
+  const Eigen::Isometry3d X_WB = w.rover().X_WB;
+  const Eigen::Isometry3d X1 = X_WB * camera_in_body(s.camera);
+  // forward 4 cm and a 1-degree turn to the left: a frame of driving while steering
+  const Eigen::Isometry3d X_WB2 = X_WB * Eigen::Translation3d(0.04, 0, 0) *
+                                  Eigen::AngleAxisd(M_PI / 180, Eigen::Vector3d::UnitZ());
+  const Eigen::Isometry3d X2 = X_WB2 * camera_in_body(s.camera);
+  CameraImage a, b;
+  r.render(X1, X_WB, a);
+  r.render(X2, X_WB2, b);
+  const cv::Mat rays = r.intrinsics().rays();
+  const FlowTruth f = flow_truth(r.intrinsics(), rays, a, X1, b, X2);
+  cv::Mat map(f.flow.size(), CV_32FC2);
+  for (int v = 0; v < map.rows; ++v)
+    for (int u = 0; u < map.cols; ++u)
+      map.at<cv::Vec2f>(v, u) =
+          cv::Vec2f(static_cast<float>(u), static_cast<float>(v)) + f.flow.at<cv::Vec2f>(v, u);
+  cv::Mat warped;
+  cv::remap(b.gray, warped, map, cv::noArray(), cv::INTER_LINEAR);
+  cv::Mat d_warp, d_none;
+  cv::absdiff(warped, a.gray, d_warp);
+  cv::absdiff(b.gray, a.gray, d_none);
+  const double valid = cv::countNonZero(f.valid) / static_cast<double>(f.valid.total());
+  EXPECT_GT(valid, 0.6);  // the sky is invalid
+  const double mad_warp = cv::mean(d_warp, f.valid)[0], mad_none = cv::mean(d_none, f.valid)[0];
+  EXPECT_LT(mad_warp, 3.0) << "grey levels";
+  EXPECT_GT(mad_none, 3 * mad_warp) << "the frames must differ for the test to mean anything";
+}
+
+TEST(GroundTruth, FlowRadiatesFromTheTrueFoeUnderPureForwardMotion) {
+  const WorldScenario s = textured();
+  World w(s);
+  Renderer r(s.camera, w, 1);
+  const Eigen::Isometry3d X_WB = w.rover().X_WB;
+  const Eigen::Isometry3d X1 = X_WB * camera_in_body(s.camera);
+  const Eigen::Isometry3d X_WB2 = X_WB * Eigen::Translation3d(0.05, 0, 0);  // 5 cm straight on
+  const Eigen::Isometry3d X2 = X_WB2 * camera_in_body(s.camera);
+  CameraImage a, b;
+  r.render(X1, X_WB, a);
+  r.render(X2, X_WB2, b);
+  const Intrinsics& K = r.intrinsics();
+  const auto foe = foe_truth(K, X1, X2);
+  ASSERT_TRUE(foe.has_value());
+  // DOMAIN.md 4: driving along the chassis axis, the FOE sits f tan(tilt) above the centre
+  EXPECT_NEAR(foe->x(), K.cx, 0.5);
+  EXPECT_NEAR(foe->y(), K.cy - K.fy * std::tan(s.camera.tilt_deg * M_PI / 180), 0.5);
+  const FlowTruth f = flow_truth(K, K.rays(), a, X1, b, X2);
+  int n = 0, radial = 0;
+  for (int v = 0; v < f.flow.rows; ++v)
+    for (int u = 0; u < f.flow.cols; ++u) {
+      const cv::Vec2f d = f.flow.at<cv::Vec2f>(v, u);
+      if (!f.valid.at<uint8_t>(v, u) || cv::norm(d) < 0.3) continue;
+      const Eigen::Vector2d out = Eigen::Vector2d(u, v) - *foe;
+      const double c = (out.x() * d[0] + out.y() * d[1]) / (out.norm() * cv::norm(d));
+      ++n;
+      radial += c > std::cos(2 * M_PI / 180);
+    }
+  ASSERT_GT(n, 10000);
+  EXPECT_GT(radial, 0.99 * n);
+  // and the time to contact of the ground ahead is its depth over the speed along the axis
+  const cv::Mat ttc = ttc_truth(K.rays(), b, X1, X2, 0.25);  // 5 cm in 0.25 s: 0.2 m/s
+  const int u = static_cast<int>(K.cx), v = K.height - 1;
+  const double vz = 0.2 * std::cos(s.camera.tilt_deg * M_PI / 180);
+  EXPECT_NEAR(ttc.at<float>(v, u), b.depth_m.at<float>(v, u) / vz, 0.01 * ttc.at<float>(v, u));
+}
+
+TEST(Renderer, LevelOfDetailKeepsTheViewWithoutCracks) {
+  WorldScenario s = textured();
+  s.world.terrain.rms_slope_deg = 6.0;
+  World w(s);
+  const Eigen::Isometry3d X_WC = w.rover().X_WB * camera_in_body(s.camera);
+  CameraImage lod, full;
+  Renderer(s.camera, w, 1).render(X_WC, w.rover().X_WB, lod);
+  s.camera.lod_cell_px = 0;
+  Renderer(s.camera, w, 1).render(X_WC, w.rover().X_WB, full);
+  int both = 0, cracks = 0;
+  std::vector<double> rel;
+  for (int v = 0; v < full.depth_m.rows; ++v)
+    for (int u = 0; u < full.depth_m.cols; ++u) {
+      const float a = lod.depth_m.at<float>(v, u), b = full.depth_m.at<float>(v, u);
+      if (b > 0 && a == 0) ++cracks;  // sky seen through the LOD terrain
+      if (a > 0 && b > 0) ++both, rel.push_back(std::abs(a - b) / b);
+    }
+  ASSERT_GT(both, 50000);
+  EXPECT_LT(cracks, 0.001 * both);
+  std::nth_element(rel.begin(), rel.begin() + static_cast<long>(rel.size() / 2), rel.end());
+  EXPECT_LT(rel[rel.size() / 2], 0.005);
+}
+
+TEST(Renderer, RadialDistortionMovesPointsAsTheModelSays) {
+  WorldScenario s = textured();
+  s.camera.k1 = -0.2;
+  World w(s);
+  Renderer r(s.camera, w, 1);
+  const Intrinsics& K = r.intrinsics();
+  // project then back-project: the rays of the distorted pixels invert the distortion
+  const cv::Mat rays = K.rays();
+  for (const Eigen::Vector3d& pc :
+       {Eigen::Vector3d(0.3, 0.2, 1.0), Eigen::Vector3d(-0.4, 0.3, 1)}) {
+    const Eigen::Vector2d q = K.project(pc);
+    const cv::Vec2f ray = rays.at<cv::Vec2f>(static_cast<int>(std::lround(q.y())),
+                                             static_cast<int>(std::lround(q.x())));
+    EXPECT_NEAR(ray[0], pc.x(), 1.5 / K.fx);
+    EXPECT_NEAR(ray[1], pc.y(), 1.5 / K.fy);
+  }
+  // the distorted view still fills the frame (rendered wider, then resampled)
+  const Eigen::Isometry3d X_WC = w.rover().X_WB * camera_in_body(s.camera);
+  CameraImage img;
+  r.render(X_WC, w.rover().X_WB, img);
+  EXPECT_EQ(img.instances.at<uint16_t>(K.height - 1, 0), 0) << "a bottom corner sees the ground";
 }
 
 }  // namespace
