@@ -15,8 +15,16 @@ const char* to_string(Behaviour b) {
       return "track";
     case Behaviour::kStop:
       return "stop";
+    case Behaviour::kHeading:
+      return "heading";
   }
   return "?";
+}
+
+Command heading_command(const HeadingParams& p, double heading_rad, double forward) {
+  const double err = std::remainder(p.goal_deg * M_PI / 180.0 - heading_rad, 2 * M_PI);
+  if (std::abs(err) < p.deadband_deg * M_PI / 180.0) return {forward, 0.0};
+  return {forward, std::clamp(p.gain_per_rad * err, -p.max_turn, p.max_turn)};
 }
 
 void check(const AvoidParams& p, const std::string& prefix) {
@@ -41,6 +49,7 @@ void ObstacleAvoidance::update(const std::vector<ClusterView>& clusters, int hei
       s.trigger = static_cast<int>(i);
     }
   }
+  if (s.trigger >= 0 && best < p_.stop_ttc_s) s.stopped = true;
   if (s.trigger >= 0) {
     const ClusterView& c = clusters[s.trigger];
     // most features on the left: turn right (and vice versa); a turn under way keeps its side
@@ -60,6 +69,7 @@ void ObstacleAvoidance::update(const std::vector<ClusterView>& clusters, int hei
 }
 
 Command ObstacleAvoidance::command(const AvoidState& s) const {
+  if (s.stopped) return {};
   return {p_.forward, p_.turn * s.direction};
 }
 

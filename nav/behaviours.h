@@ -13,7 +13,7 @@
 
 namespace roverloop::nav {
 
-enum class Behaviour { kCruise, kAvoid, kTrack, kStop };
+enum class Behaviour { kCruise, kAvoid, kTrack, kStop, kHeading };
 const char* to_string(Behaviour b);
 
 struct Command {
@@ -30,6 +30,8 @@ struct AvoidParams {
   bool side_from_foe = true;     // left/right of the FOE (true) or of the image centre (false)
   double roi_top = 0.0;          // clusters whose centroid row, as a fraction of the height,
   double roi_bottom = 1.0;       //   lies outside [roi_top, roi_bottom] are not obstacles
+  double stop_ttc_s = 0.0;       // extension: a cluster under this TTC stops the rover for good
+                                 // (it waits for an operator); 0 = off, as in the paper
 };
 
 template <class V>
@@ -45,6 +47,8 @@ void visit_fields(AvoidParams& p, V& v) {
   v.field({"roi_top", 0, 1, "", "top of the obstacle rows, fraction of the height"}, p.roi_top);
   v.field({"roi_bottom", 0, 1, "", "bottom of the obstacle rows, fraction of the height"},
           p.roi_bottom);
+  v.field({"stop_ttc_s", 0, 1000, "s", "cluster TTC under which the rover stops (0 = never)"},
+          p.stop_ttc_s);
 }
 
 struct TargetParams {
@@ -79,6 +83,31 @@ void visit_fields(TargetParams& p, V& v) {
 
 // Throws std::invalid_argument naming the field when a value is out of range or
 // roi_top >= roi_bottom.
+// Heading hold: an extension of the paper (which has only obstacle avoidance and target
+// tracking). With a compass or sun-sensor heading on the frame, the lowest-priority behaviour
+// steers back to a goal heading when neither of the paper's behaviours is active.
+struct HeadingParams {
+  bool enabled = false;
+  double goal_deg = 0.0;      // world heading to hold, counter-clockwise from +x
+  double gain_per_rad = 1.5;  // turn command per radian of heading error
+  double max_turn = 0.5;      // turn command limit
+  double deadband_deg = 3.0;  // no correction within this error
+};
+
+template <class V>
+void visit_fields(HeadingParams& p, V& v) {
+  v.field({"enabled", 0, 1, "", "hold a goal heading when no other behaviour is active"},
+          p.enabled);
+  v.field({"goal_deg", -360, 360, "deg", "goal heading, counter-clockwise from +x"}, p.goal_deg);
+  v.field({"gain_per_rad", 0, 100, "1/rad", "turn command per radian of error"}, p.gain_per_rad);
+  v.field({"max_turn", 0, 1, "", "turn command limit"}, p.max_turn);
+  v.field({"deadband_deg", 0, 90, "deg", "error under which no correction is made"},
+          p.deadband_deg);
+}
+
+// The heading-hold command for a measured heading (rad); forward is the cruise command.
+Command heading_command(const HeadingParams& p, double heading_rad, double forward);
+
 void check(const AvoidParams& p, const std::string& prefix = "avoid");
 
 // Per-cluster facts the avoidance behaviour reads.
@@ -96,6 +125,7 @@ struct AvoidState {
   int trigger = -1;   // index of the triggering cluster this frame, -1 for none
   int hold_left = 0;  // frames of hold remaining
   float trigger_ttc_s = 0.f;
+  bool stopped = false;  // an obstacle came under stop_ttc_s: stopped, waiting for an operator
 };
 
 class ObstacleAvoidance {

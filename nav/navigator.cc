@@ -1,5 +1,6 @@
 #include "nav/navigator.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 
@@ -95,6 +96,27 @@ const Decision& Navigator::step(const Frame& frame) {
       if (tg.tracked) tg.position = to_.back();
     }
   }
+  // de-rotation: where each start point would be after the camera's rotation alone
+  if (p_.derotate.enabled && frame.gyro_radps && d.dt_s > 0) {
+    const DerotateParams& k = p_.derotate;
+    const cv::Vec3d w = *frame.gyro_radps * d.dt_s;
+    const double angle = cv::norm(w);
+    // points seen from the rotated camera: P' = R^T P, R = exp([w]x) (Rodrigues)
+    Eigen::Matrix3d Rt = Eigen::Matrix3d::Identity();
+    if (angle > 0)
+      Rt = Eigen::AngleAxisd(angle, Eigen::Vector3d(w[0], w[1], w[2]) / angle)
+               .toRotationMatrix()
+               .transpose();
+    auto rotate = [&](cv::Point2f& p) {
+      const Eigen::Vector3d x =
+          Rt * Eigen::Vector3d((p.x - k.cx_px) / k.fx_px, (p.y - k.cy_px) / k.fy_px, 1.0);
+      if (x.z() <= 0) return;
+      p.x = static_cast<float>(k.fx_px * x.x() / x.z() + k.cx_px);
+      p.y = static_cast<float>(k.fy_px * x.y() / x.z() + k.cy_px);
+    };
+    for (FlowVector& f : d.flow) rotate(f.from);
+    if (track_target) rotate(tg.previous);
+  }
   d.times.track_us = us_since(t0);
 
   foe_.estimate(d.flow, d.foe);
@@ -135,7 +157,11 @@ const Decision& Navigator::step(const Frame& frame) {
     const double target_ref = d.foe.ok ? d.foe.foe.x : 0.5 * (size.width - 1);
     tracking_.update(d.flow, d.foe, target_ref, d.dt_s, size, tg);
   }
-  if (tg.designated && tg.reached) {
+  if (d.avoid.stopped) {
+    d.behaviour = Behaviour::kStop;
+    d.command = {};
+    d.reason = "obstacle under the stop TTC";
+  } else if (tg.designated && tg.reached) {
     d.behaviour = Behaviour::kStop;
     d.command = tracking_.command(tg);
     d.reason = "target reached";
@@ -151,6 +177,10 @@ const Decision& Navigator::step(const Frame& frame) {
     d.behaviour = Behaviour::kTrack;
     d.command = tracking_.command(tg);
     d.reason = "tracking the target";
+  } else if (p_.heading.enabled && frame.heading_rad && have_prev_) {
+    d.behaviour = Behaviour::kHeading;
+    d.command = heading_command(p_.heading, *frame.heading_rad, p_.cruise_forward);
+    d.reason = d.command.turn == 0.0 ? "on the goal heading" : "steering to the goal heading";
   } else {
     d.behaviour = Behaviour::kCruise;
     d.command = {p_.cruise_forward, 0.0};

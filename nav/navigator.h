@@ -20,6 +20,23 @@
 
 namespace roverloop::nav {
 
+// De-rotation (an extension of the paper): with a gyro on the frame, each tracked feature's start
+// point is moved by the camera's rotation since the previous frame, so that the FOE and the TTC
+// see only the flow of the translation. Needs the camera's pinhole intrinsics.
+struct DerotateParams {
+  bool enabled = false;                 // the paper does not de-rotate
+  double fx_px = 377.5, fy_px = 377.5;  // DOMAIN.md 4: the webcam proposal
+  double cx_px = 175.5, cy_px = 139.5;
+};
+template <class V>
+void visit_fields(DerotateParams& p, V& v) {
+  v.field({"enabled", 0, 1, "", "remove the gyro-measured rotation from the flow"}, p.enabled);
+  v.field({"fx_px", 1, 1e5, "px", "focal length x"}, p.fx_px);
+  v.field({"fy_px", 1, 1e5, "px", "focal length y"}, p.fy_px);
+  v.field({"cx_px", -1e5, 1e5, "px", "principal point x"}, p.cx_px);
+  v.field({"cy_px", -1e5, 1e5, "px", "principal point y"}, p.cy_px);
+}
+
 struct NavParams {
   CornerParams corners;
   ClusterParams clusters;
@@ -28,6 +45,8 @@ struct NavParams {
   TtcParams ttc;
   AvoidParams avoid;
   TargetParams target;
+  HeadingParams heading;
+  DerotateParams derotate;
   double cruise_forward = 1.0;     // forward command when no behaviour is active
   double redetect_fraction = 0.7;  // top up with new corners when fewer than this fraction of
                                    // corners.max_corners are still tracked
@@ -43,6 +62,8 @@ void visit_fields(NavParams& p, V& v) {
   v.group("ttc", p.ttc);
   v.group("avoid", p.avoid);
   v.group("target", p.target);
+  v.group("heading", p.heading);
+  v.group("derotate", p.derotate);
   v.field({"cruise_forward", 0, 1, "", "forward command when cruising"}, p.cruise_forward);
   v.field({"redetect_fraction", 0, 1, "", "re-detect corners below this fraction tracked"},
           p.redetect_fraction);
@@ -56,8 +77,11 @@ void check(const NavParams& p, const std::string& prefix = "nav");
 struct Frame {
   cv::Mat gray;  // CV_8UC1
   double t_s = 0.0;
-  // Reserved: a gyro reading to de-rotate the flow. Accepted and recorded, not used yet.
-  std::optional<double> yaw_rate_radps;
+  // The camera's mean angular rate (rad/s, camera frame: x right, y down, z forward) since the
+  // previous frame, as an integrating gyro gives it; used when nav.derotate.enabled.
+  std::optional<cv::Vec3d> gyro_radps;
+  // A compass / sun-sensor heading (rad, counter-clockwise from world +x) for heading hold.
+  std::optional<double> heading_rad;
 };
 
 struct ClusterInfo {

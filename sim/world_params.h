@@ -147,7 +147,7 @@ struct RoverParams {
   double gauge_m = 0.28;   // track centre distance B
   double track_width_m = 0.05;
   double body_height_m = 0.10;
-  double clearance_m = 0.05;        // belly above the ground at rest
+  double clearance_m = 0.08;        // belly above the ground at rest (tracks ~0.1 m tall)
   double max_speed_mps = 0.2;       // belt speed limit (DOMAIN.md 5: 0.1-0.3 m/s)
   double max_accel_mps2 = 0.5;      // belt acceleration limit
   int contacts_per_track = 5;       // ray contacts along each track

@@ -11,8 +11,16 @@ target_link_libraries(roverloop_io PUBLIC roverloop::nav opencv_imgcodecs opencv
 roverloop_options(roverloop_io)
 
 add_executable(roverloop roverloop.cc replay_cmd.cc world_cmd.cc render_cmd.cc scenario_io.cc
-                         sequence_writer.cc)
+                         sequence_writer.cc run_cmd.cc episode_io.cc map_view.cc
+                         regress_cmd.cc subprocess.cc)
 target_link_libraries(roverloop PRIVATE roverloop::io roverloop::sim CLI11::CLI11)
 set_target_properties(roverloop PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_compile_definitions(roverloop PRIVATE ROVERLOOP_VERSION="${PROJECT_VERSION}")
+# the commit the build was configured from, for provenance in summary.json and meta.json
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE ROVERLOOP_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT ROVERLOOP_GIT)
+  set(ROVERLOOP_GIT unknown)
+endif()
+target_compile_definitions(roverloop PRIVATE ROVERLOOP_VERSION="${PROJECT_VERSION}"
+                                             ROVERLOOP_GIT="${ROVERLOOP_GIT}")
 roverloop_options(roverloop)

@@ -28,7 +28,7 @@ struct RenderOptions {
 
 int run_render(const RenderOptions& o) {
   if (o.frames < 1) throw InputError("--frames must be 1 or more");
-  const sim::WorldScenario sc = load_world_scenario(o.scenario, o.set);
+  const sim::Scenario sc = load_scenario(o.scenario, o.set, false);
   std::unique_ptr<sim::World> world;
   std::unique_ptr<sim::Renderer> cam;
   try {

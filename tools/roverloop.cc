@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "roverloop " ROVERLOOP_VERSION);
   int exit_code = 0;
+  roverloop::add_run_command(app, exit_code);
+  roverloop::add_regress_command(app, exit_code);
   roverloop::add_replay_command(app, exit_code);
   roverloop::add_world_command(app, exit_code);
   roverloop::add_render_command(app, exit_code);

@@ -1,23 +1,32 @@
 #include "tools/scenario_io.h"
 
+#include <cstdio>
+
 #include "sim/scenario_file.h"
-#include "sim/world.h"
 #include "tools/input_error.h"
 
 namespace roverloop {
 
-sim::WorldScenario load_world_scenario(const std::string& path,
-                                       const std::vector<std::string>& set) {
+sim::Scenario load_scenario(const std::string& path, const std::vector<std::string>& set,
+                            bool episode) {
   try {
     const YAML::Node root = sim::load_layered(path, set);
-    sim::WorldScenario s = sim::read_scenario<sim::WorldScenario>(root, path);
-    sim::check(s);
+    sim::Scenario s = sim::read_scenario<sim::Scenario>(root, path);
+    sim::check(s, episode);
     return s;
   } catch (const sim::ScenarioError& e) {
     throw InputError(e.what());
   } catch (const std::invalid_argument& e) {
     throw InputError(path + ": " + e.what());
   }
+}
+
+std::string scenario_hash(const sim::Scenario& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (char c : sim::dump_scenario(s)) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
 }
 
 }  // namespace roverloop

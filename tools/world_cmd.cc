@@ -114,7 +114,7 @@ struct WorldOptions {
 };
 
 int run_world(const WorldOptions& o) {
-  const sim::WorldScenario sc = load_world_scenario(o.scenario, o.set);
+  const sim::Scenario sc = load_scenario(o.scenario, o.set, false);
   if (o.dump) {
     std::cout << sim::dump_scenario(sc);
     return 0;

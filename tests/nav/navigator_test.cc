@@ -55,7 +55,7 @@ TEST(Navigator, LoomingPlaneTtcWithinTenPercent) {
   Navigator nav(p);
   int checked = 0;
   for (int i = 0; i < 30; ++i) {
-    const Decision& d = nav.step({r.render(i), i / s.fps, std::nullopt});
+    const Decision& d = nav.step({r.render(i), i / s.fps, std::nullopt, std::nullopt});
     if (i < 2) continue;
     // median feature TTC against Z / Vz
     std::vector<float> t;
@@ -77,7 +77,7 @@ int first_avoid_turn(int side, int* first_frame) {
   const synth::SceneRenderer r(synth::rock_on_left_scene(side));
   Navigator nav(NavParams{});
   for (int i = 0; i < 45; ++i) {
-    const Decision& d = nav.step({r.render(i), i / 7.0, std::nullopt});
+    const Decision& d = nav.step({r.render(i), i / 7.0, std::nullopt, std::nullopt});
     EXPECT_TRUE(finite(d));
     if (d.behaviour == Behaviour::kAvoid) {
       *first_frame = i;
@@ -112,7 +112,7 @@ TEST(Navigator, TracksATargetAndStopsWhenItIsNear) {
   nav.set_target(cv::Point2f(p0));
   int stop_frame = -1;
   for (int i = 0; i < 60; ++i) {
-    const Decision& d = nav.step({r.render(i), i / s.fps, std::nullopt});
+    const Decision& d = nav.step({r.render(i), i / s.fps, std::nullopt, std::nullopt});
     ASSERT_TRUE(d.target.designated);
     ASSERT_FALSE(d.target.lost) << i;
     // the target's true image position expands away from the principal point
@@ -146,7 +146,7 @@ TEST(Navigator, TargetLeavingTheImageIsLost) {
   nav.set_target({30, 140});
   bool lost = false;
   for (int i = 0; i < 20 && !lost; ++i) {
-    const Decision& d = nav.step({r.render(i), i / s.fps, std::nullopt});
+    const Decision& d = nav.step({r.render(i), i / s.fps, std::nullopt, std::nullopt});
     lost = d.target.lost;
     if (lost) {
       EXPECT_EQ(d.behaviour, Behaviour::kStop);
@@ -172,7 +172,7 @@ TEST(Navigator, DegenerateFramesGiveADecisionWithAReason) {
                                        tex,                                       // no motion
                                        cv::Mat(100, 120, CV_8U, cv::Scalar(7))};  // another size
   for (size_t i = 0; i < frames.size(); ++i) {
-    const Decision& d = nav.step({frames[i], 0.1 * i, std::nullopt});
+    const Decision& d = nav.step({frames[i], 0.1 * i, std::nullopt, std::nullopt});
     EXPECT_TRUE(finite(d)) << i;
     EXPECT_GT(std::strlen(d.reason), 0u) << i;
     EXPECT_EQ(d.behaviour, Behaviour::kCruise) << i;
@@ -180,7 +180,7 @@ TEST(Navigator, DegenerateFramesGiveADecisionWithAReason) {
     for (const ClusterInfo& c : d.clusters) EXPECT_FALSE(c.ttc.ok);
   }
   // a repeated timestamp gives no TTC in seconds rather than a division by zero
-  const Decision& d = nav.step({cv::Mat(100, 120, CV_8U, cv::Scalar(7)), 0.9, std::nullopt});
+  const Decision& d = nav.step({cv::Mat(100, 120, CV_8U, cv::Scalar(7)), 0.9, std::nullopt, std::nullopt});
   EXPECT_TRUE(finite(d));
 }
 
@@ -191,7 +191,7 @@ TEST(Navigator, SameInputGivesIdenticalPerception) {
   for (std::string* out : {&a, &b}) {
     Navigator nav(NavParams{});
     for (size_t i = 0; i < frames.size(); ++i)
-      *out += perception_json(nav.step({frames[i], i / 7.0, std::nullopt})).dump() + "\n";
+      *out += perception_json(nav.step({frames[i], i / 7.0, std::nullopt, std::nullopt})).dump() + "\n";
   }
   EXPECT_EQ(a, b);
   EXPECT_GT(a.size(), 10000u);
@@ -202,9 +202,9 @@ TEST(Navigator, AWarmNavigatorAllocatesNothing) {
   const auto frames = render(r, 30);
   Navigator nav(NavParams{});
   nav.set_target({200, 140});
-  for (int i = 0; i < 3; ++i) nav.step({frames[i], i / 7.0, std::nullopt});
+  for (int i = 0; i < 3; ++i) nav.step({frames[i], i / 7.0, std::nullopt, std::nullopt});
   const long before = g_allocations.load();
-  for (int i = 3; i < 30; ++i) nav.step({frames[i], i / 7.0, std::nullopt});
+  for (int i = 3; i < 30; ++i) nav.step({frames[i], i / 7.0, std::nullopt, std::nullopt});
   EXPECT_EQ(g_allocations.load() - before, 0);
 }
 

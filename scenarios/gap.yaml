@@ -1,0 +1,21 @@
+# Two rocks with a 0.9 m gap between them on the path (the rover is 0.33 m wide).
+# Observed: the paper's navigator turns away from one rock into the other (each cluster sends
+# it to the opposite side); collision is the recorded outcome, not the goal.
+name: gap
+seed: 14
+world:
+  terrain: {size_m: 20, rms_slope_deg: 2}
+  rocks:
+    random: false
+    explicit:
+      - {x_m: -1.0, y_m: 0.75, diameter_m: 0.6, height_m: 0.3}
+      - {x_m: -1.0, y_m: -0.75, diameter_m: 0.6, height_m: 0.3}
+rover:
+  start: {x_m: -5, y_m: 0, yaw_deg: 0}
+nav:
+  derotate: {enabled: true}
+  heading: {enabled: true, goal_deg: 0}
+  avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
+goal: {kind: line, x_m: 2, heading_deg: 0}
+limits: {max_time_s: 90}
+expect: {outcome: "collision"}

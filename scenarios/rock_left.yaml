@@ -1,0 +1,20 @@
+# A rock left of the path, overlapping it: swerve right.
+# Observed: avoidance and heading hold alternate until the rover swings back into the rock;
+# collision is the recorded outcome, not the goal.
+name: rock_left
+seed: 12
+world:
+  terrain: {size_m: 20, rms_slope_deg: 2}
+  rocks:
+    random: false
+    explicit:
+      - {x_m: -1.0, y_m: 0.25, diameter_m: 0.5, height_m: 0.3}
+rover:
+  start: {x_m: -5, y_m: 0, yaw_deg: 0}
+nav:
+  derotate: {enabled: true}
+  heading: {enabled: true, goal_deg: 0}
+  avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
+goal: {kind: line, x_m: 2, heading_deg: 0}
+limits: {max_time_s: 90}
+expect: {outcome: "collision"}

@@ -1,0 +1,15 @@
+# A 10-degree incline rising ahead, no rocks: climb 6 m.
+name: slope_10deg
+seed: 41
+world:
+  terrain: {size_m: 20, rms_slope_deg: 2, slope_deg: 10}
+  rocks: {random: false}
+rover:
+  start: {x_m: -5, y_m: 0, yaw_deg: 0}
+nav:
+  derotate: {enabled: true}
+  heading: {enabled: true, goal_deg: 0}
+  avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
+goal: {kind: line, x_m: 1, heading_deg: 0}
+limits: {max_time_s: 90}
+expect: {outcome: "success"}

@@ -1,0 +1,15 @@
+# A sparse Golombek-Rapp field (k = 0.02, Phoenix-like): drive 10 m.
+name: sparse_field
+seed: 31
+world:
+  terrain: {size_m: 30}
+  rocks: {k: 0.02, d_min_m: 0.1, d_max_m: 1.5, clear_radius_m: 1.0}
+rover:
+  start: {x_m: -5, y_m: 0, yaw_deg: 0}
+nav:
+  derotate: {enabled: true}
+  heading: {enabled: true, goal_deg: 0}
+  avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
+goal: {kind: line, x_m: 5, heading_deg: 0}
+limits: {max_time_s: 150}
+expect: {outcome: "success"}

@@ -1,0 +1,26 @@
+# An unavoidable wall across the whole path: stop in front of it without touching it.
+name: stop_wall
+seed: 61
+world:
+  terrain: {size_m: 20, rms_slope_deg: 2}
+  rocks:
+    random: false
+    explicit:
+      - {x_m: -1.0, y_m: -2.4, diameter_m: 0.7, height_m: 0.5}
+      - {x_m: -1.0, y_m: -1.8, diameter_m: 0.7, height_m: 0.5}
+      - {x_m: -1.0, y_m: -1.2, diameter_m: 0.7, height_m: 0.5}
+      - {x_m: -1.0, y_m: -0.6, diameter_m: 0.7, height_m: 0.5}
+      - {x_m: -1.0, y_m: 0.0, diameter_m: 0.7, height_m: 0.5}
+      - {x_m: -1.0, y_m: 0.6, diameter_m: 0.7, height_m: 0.5}
+      - {x_m: -1.0, y_m: 1.2, diameter_m: 0.7, height_m: 0.5}
+      - {x_m: -1.0, y_m: 1.8, diameter_m: 0.7, height_m: 0.5}
+      - {x_m: -1.0, y_m: 2.4, diameter_m: 0.7, height_m: 0.5}
+rover:
+  start: {x_m: -5, y_m: 0, yaw_deg: 0}
+nav:
+  derotate: {enabled: true}
+  # extension: a cluster under stop_ttc_s stops the rover for good (checked before turning)
+  avoid: {ttc_threshold_s: 3.0, stop_ttc_s: 3.0, roi_bottom: 0.6}
+goal: {kind: stop}
+limits: {max_time_s: 90}
+expect: {outcome: "success"}

@@ -1,0 +1,27 @@
+# A wall of rocks across the path with one 1 m opening, 1.5 m left of the path.
+name: wall_opening
+seed: 15
+world:
+  terrain: {size_m: 20, rms_slope_deg: 2}
+  rocks:
+    random: false
+    explicit:
+      - {x_m: -1.0, y_m: -3.0, diameter_m: 0.6, height_m: 0.35}
+      - {x_m: -1.0, y_m: -2.4, diameter_m: 0.6, height_m: 0.35}
+      - {x_m: -1.0, y_m: -1.8, diameter_m: 0.6, height_m: 0.35}
+      - {x_m: -1.0, y_m: -1.2, diameter_m: 0.6, height_m: 0.35}
+      - {x_m: -1.0, y_m: -0.6, diameter_m: 0.6, height_m: 0.35}
+      - {x_m: -1.0, y_m: 0.0, diameter_m: 0.6, height_m: 0.35}
+      - {x_m: -1.0, y_m: 0.6, diameter_m: 0.6, height_m: 0.35}
+      - {x_m: -1.0, y_m: 2.4, diameter_m: 0.6, height_m: 0.35}
+      - {x_m: -1.0, y_m: 3.0, diameter_m: 0.6, height_m: 0.35}
+      - {x_m: -1.0, y_m: 3.6, diameter_m: 0.6, height_m: 0.35}
+rover:
+  start: {x_m: -5, y_m: 0, yaw_deg: 0}
+nav:
+  derotate: {enabled: true}
+  heading: {enabled: true, goal_deg: 0}
+  avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
+goal: {kind: line, x_m: 2, heading_deg: 0}
+limits: {max_time_s: 120}
+expect: {outcome: "success"}

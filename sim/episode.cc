@@ -1,0 +1,285 @@
+#include "sim/episode.h"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <sstream>
+
+#include "sim/random.h"
+
+namespace roverloop::sim {
+
+void check(const Scenario& s, bool episode) {
+  check(static_cast<const WorldScenario&>(s));
+  nav::check(s.nav, "nav");
+  nav::check_ranges(s.goal, "goal");
+  nav::check_ranges(s.limits, "limits");
+  nav::check_ranges(s.loop, "loop");
+  if (!episode) return;
+  const std::string& k = s.goal.kind;
+  if (k.empty())
+    throw std::invalid_argument(
+        "goal.kind is required: circle, line, distance, target or stop (see scenarios/)");
+  if (k != "circle" && k != "line" && k != "distance" && k != "target" && k != "stop")
+    throw std::invalid_argument("goal.kind = " + k +
+                                " is not a goal: use circle, line, distance, target or stop");
+  if (k == "target") {
+    const auto& rocks = s.world.rocks.explicit_rocks;
+    if (s.goal.target_rock < 1 || s.goal.target_rock > static_cast<int>(rocks.size()))
+      throw std::invalid_argument("goal.target_rock = " + std::to_string(s.goal.target_rock) +
+                                  " must name an explicit rock: 1 .. " +
+                                  std::to_string(rocks.size()) + " (world.rocks.explicit)");
+  }
+  if (k == "stop" && s.nav.avoid.stop_ttc_s <= 0)
+    throw std::invalid_argument("goal.kind = stop needs nav.avoid.stop_ttc_s > 0");
+  std::stringstream alts(s.expect.outcome);
+  for (std::string o; std::getline(alts, o, '|');) {
+    bool known = false;
+    for (const char* name : kOutcomes) known |= o == name;
+    if (!known)
+      throw std::invalid_argument("expect.outcome: '" + o +
+                                  "' is not an outcome: success, collision, timeout, stuck, "
+                                  "tipped, target_lost, stopped_short or sim_error");
+  }
+}
+
+double footprint_gap(const Eigen::Isometry3d& X_WB, const RoverParams& r, const Rock& rock) {
+  const Eigen::Vector3d p = X_WB.inverse() * rock.base;
+  const double dx = std::max(0.0, std::abs(p.x()) - 0.5 * r.length_m);
+  const double dy = std::max(0.0, std::abs(p.y()) - 0.5 * (r.gauge_m + r.track_width_m));
+  return std::hypot(dx, dy) - 0.5 * rock.diameter_m;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+Eigen::Vector3d euler_deg(const Eigen::Isometry3d& X) {  // yaw, pitch, roll (z-y-x)
+  const Eigen::Matrix3d R = X.rotation();
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(R(2, 1), R(2, 2));
+  return Eigen::Vector3d(yaw, pitch, roll) * 180.0 / M_PI;
+}
+
+}  // namespace
+
+EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
+                          const std::function<void(double)>& progress) {
+  check(s, true);
+  const auto wall0 = Clock::now();
+  EpisodeResult res;
+  World world(s);
+  Renderer camera(s.camera, world, derive_seed(static_cast<uint64_t>(s.seed), "camera"));
+  res.gl_info = camera.gl_info();
+  nav::NavParams np = s.nav;
+  if (np.derotate.enabled) {  // in the loop the de-rotation uses the camera's own intrinsics
+    const Intrinsics& K = camera.intrinsics();
+    np.derotate.fx_px = K.fx;
+    np.derotate.fy_px = K.fy;
+    np.derotate.cx_px = K.cx;
+    np.derotate.cy_px = K.cy;
+  }
+  nav::Navigator navigator(np);
+  const RoverParams& rp = s.rover;
+  const double hazard = s.limits.hazard_height_m > 0 ? s.limits.hazard_height_m : rp.clearance_m;
+  const Eigen::Isometry3d X_BC = camera_in_body(s.camera);
+  const double rate = s.physics.rate_hz;
+  const int64_t max_ticks = static_cast<int64_t>(std::llround(s.limits.max_time_s * rate));
+  const int64_t latency = static_cast<int64_t>(std::llround(s.loop.nav_latency_s * rate));
+  const int64_t rest_ticks = static_cast<int64_t>(std::llround(s.limits.rest_time_s * rate));
+  const int blur_back = static_cast<int>(std::llround(s.camera.exposure_ms * 1e-3 * rate));
+  std::vector<const Rock*> hazards;
+  for (const Rock& r : world.rocks())
+    if (r.height_m > hazard) hazards.push_back(&r);
+
+  // target goal: the rock's top, projected into the first frame, is the operator's click
+  const Rock* target = s.goal.kind == "target" ? &world.rocks()[s.goal.target_rock - 1] : nullptr;
+  Eigen::Isometry3d X_WC = world.rover().X_WB * X_BC;
+  if (target) {
+    const Eigen::Vector3d pc =
+        X_WC.inverse() * (target->base + Eigen::Vector3d(0, 0, 0.5 * target->height_m));
+    const Eigen::Vector2d q = camera.intrinsics().project(pc);
+    if (pc.z() <= 0 || q.x() < 0 || q.y() < 0 || q.x() > s.camera.width_px - 1 ||
+        q.y() > s.camera.height_px - 1) {
+      res.outcome = "target_lost";
+      res.cause = "the target rock is not in the first frame";
+      return res;
+    }
+    navigator.set_target(cv::Point2f(static_cast<float>(q.x()), static_cast<float>(q.y())));
+  }
+
+  struct Pending {
+    int64_t apply_tick;
+    nav::Command command;
+  };
+  std::deque<Pending> pending;
+  std::deque<Renderer::View> recent;  // poses of the last ticks, for motion blur
+  nav::Command command{};             // held between decisions
+  nav::Behaviour last_behaviour = nav::Behaviour::kCruise;
+  CameraImage image;
+  Eigen::Isometry3d prev_X_WC = X_WC;
+  double prev_frame_t = 0;
+  int64_t frame = 0, next_frame_tick = 0, rest_since = -1;
+  const Eigen::Vector2d start_xy = world.rover().X_WB.translation().head<2>();
+  Eigen::Vector2d last_xy = start_xy;
+  double min_gap = std::numeric_limits<double>::infinity();
+  bool nav_stopped = false, target_reached = false;
+  double t_physics = 0, t_render = 0, t_nav = 0;
+  auto finish = [&](const char* outcome, std::string cause) {
+    res.outcome = outcome;
+    res.cause = std::move(cause);
+  };
+
+  for (int64_t tick = 0; res.outcome.empty(); ++tick) {
+    const RoverState& st = world.rover();
+    const double t = world.time_s();
+    // the camera: a frame on its ticks, the navigator steps on it
+    if (tick == next_frame_tick) {
+      X_WC = st.X_WB * X_BC;
+      const Renderer::View now{X_WC, st.X_WB};
+      const auto r0 = Clock::now();
+      const Renderer::View open =
+          recent.empty() || s.camera.motion_blur_subframes <= 1 ? now : recent.front();
+      camera.render(open, now, image);
+      const auto r1 = Clock::now();
+      nav::Frame f;
+      f.gray = image.gray;
+      f.t_s = t;
+      if (frame > 0) {  // the integrating gyro: the camera's rotation since the last frame
+        const Eigen::AngleAxisd rot(prev_X_WC.linear().transpose() * X_WC.linear());
+        const Eigen::Vector3d w = rot.axis() * rot.angle() / (t - prev_frame_t);
+        f.gyro_radps = cv::Vec3d(w.x(), w.y(), w.z());
+      }
+      prev_X_WC = X_WC;
+      prev_frame_t = t;
+      f.heading_rad = st.yaw();
+      const nav::Decision& d = navigator.step(f);
+      const auto r2 = Clock::now();
+      t_render += seconds(r1 - r0);
+      t_nav += seconds(r2 - r1);
+      pending.push_back({tick + latency, d.command});
+      if (d.behaviour == nav::Behaviour::kAvoid && last_behaviour != nav::Behaviour::kAvoid)
+        ++res.metrics.avoidance_manoeuvres;
+      last_behaviour = d.behaviour;
+      nav_stopped = d.avoid.stopped;
+      target_reached = d.target.reached;
+      if (target && d.target.designated && d.target.lost && !d.target.reached)
+        finish("target_lost", "the navigator lost the target at t = " + std::to_string(t) + " s");
+      for (const Rock* r : hazards) min_gap = std::min(min_gap, footprint_gap(st.X_WB, rp, *r));
+
+      TrajectoryRow row;
+      row.frame = frame;
+      row.t_s = t;
+      row.x_m = st.X_WB.translation().x();
+      row.y_m = st.X_WB.translation().y();
+      row.z_m = st.X_WB.translation().z();
+      const Eigen::Vector3d e = euler_deg(st.X_WB);
+      row.yaw_deg = e[0];
+      row.pitch_deg = e[1];
+      row.roll_deg = e[2];
+      row.speed_mps = st.v_W.head<2>().norm();
+      row.cmd_forward = d.command.forward;
+      row.cmd_turn = d.command.turn;
+      row.belt_left_mps = st.belt_left_mps;
+      row.belt_right_mps = st.belt_right_mps;
+      row.behaviour = d.behaviour;
+      res.trajectory.push_back(row);
+      if (observer) observer({world, image, d, X_WC, row, camera.intrinsics()});
+      if (progress) progress(t);
+      ++frame;
+      next_frame_tick = static_cast<int64_t>(std::llround(frame * rate / s.camera.fps));
+      if (!res.outcome.empty()) break;
+    }
+
+    // the track controller: the decision due now, mapped to belt set-points
+    while (!pending.empty() && pending.front().apply_tick <= tick) {
+      command = pending.front().command;
+      pending.pop_front();
+    }
+    const double v = rp.max_speed_mps;
+    const double turn = s.loop.turn_ratio * command.turn;
+    world.set_tracks(std::clamp(v * (command.forward - turn), -v, v),
+                     std::clamp(v * (command.forward + turn), -v, v));
+    const auto p0 = Clock::now();
+    world.step();
+    t_physics += seconds(Clock::now() - p0);
+    recent.push_back({world.rover().X_WB * X_BC, world.rover().X_WB});
+    while (static_cast<int>(recent.size()) > std::max(1, blur_back)) recent.pop_front();
+
+    // outcomes, the world's first
+    const RoverState& now = world.rover();
+    const Eigen::Vector3d pos = now.X_WB.translation();
+    const double tn = world.time_s();
+    if (!pos.allFinite() || !now.v_W.allFinite() || std::abs(pos.z()) > 1e3) {
+      finish("sim_error", "non-finite or runaway rover state at t = " + std::to_string(tn) + " s");
+      break;
+    }
+    const Eigen::Vector2d xy = pos.head<2>();
+    res.metrics.distance_m += (xy - last_xy).norm();
+    last_xy = xy;
+    for (const ContactEvent& c : world.contacts())
+      if (c.rock_height_m > hazard) {
+        res.collision_rock = c.rock_id;
+        min_gap = std::min(min_gap, 0.0);
+        std::ostringstream os;
+        os << "touched rock " << c.rock_id << " (" << c.rock_height_m << " m tall, hazard "
+           << hazard << " m) at t = " << tn << " s";
+        finish("collision", os.str());
+        break;
+      }
+    if (!res.outcome.empty()) break;
+    if (now.tipped) {
+      finish("tipped",
+             "tilt " + std::to_string(now.tilt_deg) + " deg at t = " + std::to_string(tn) + " s");
+      break;
+    }
+    const bool at_rest = now.v_W.head<2>().norm() < s.limits.rest_speed_mps;
+    rest_since = at_rest ? (rest_since < 0 ? tick : rest_since) : -1;
+    const bool rested = rest_since >= 0 && tick - rest_since >= rest_ticks;
+    const GoalParams& g = s.goal;
+    if (g.kind == "circle" && (xy - Eigen::Vector2d(g.x_m, g.y_m)).norm() <= g.radius_m) {
+      finish("success", "reached the goal circle");
+    } else if (g.kind == "line" &&
+               (xy - Eigen::Vector2d(g.x_m, g.y_m))
+                       .dot(Eigen::Vector2d(std::cos(g.heading_deg * M_PI / 180),
+                                            std::sin(g.heading_deg * M_PI / 180))) >= 0) {
+      finish("success", "crossed the goal line");
+    } else if (g.kind == "distance" && res.metrics.distance_m >= g.distance_m) {
+      finish("success", "drove the goal distance");
+    } else if (g.kind == "target" && target_reached && rested) {
+      const double gap = footprint_gap(now.X_WB, rp, *target);
+      std::ostringstream os;
+      os << "stopped " << gap << " m from the target's edge (goal: within " << g.stop_within_m
+         << " m)";
+      finish(gap <= g.stop_within_m ? "success" : "stopped_short", os.str());
+    } else if (g.kind == "stop" && nav_stopped && rested) {
+      finish("success", "stopped in front of the obstacle");
+    } else if (now.stuck) {
+      finish("stuck", "no progress for " + std::to_string(rp.stuck_time_s) +
+                          " s at t = " + std::to_string(tn) + " s");
+    } else if (tick + 1 >= max_ticks) {
+      finish("timeout", "no outcome within " + std::to_string(s.limits.max_time_s) + " s");
+    }
+  }
+
+  Metrics& m = res.metrics;
+  res.end_time_s = world.time_s();
+  m.duration_s = res.end_time_s;
+  m.frames = frame;
+  const double straight = (last_xy - start_xy).norm();
+  m.path_ratio = straight > 1e-6 ? m.distance_m / straight : 0.0;
+  m.speed_m_per_h = m.duration_s > 0 ? m.distance_m / m.duration_s * 3600.0 : 0.0;
+  m.min_clearance_m = std::isfinite(min_gap) ? std::max(0.0, min_gap) : -1.0;
+  Timing& tm = res.timing;
+  tm.wall_s = seconds(Clock::now() - wall0);
+  tm.physics_s = t_physics;
+  tm.render_s = t_render;
+  tm.nav_s = t_nav;
+  tm.realtime_factor = tm.wall_s > 0 ? m.duration_s / tm.wall_s : 0.0;
+  tm.nav_ms_per_frame = frame > 0 ? 1e3 * t_nav / static_cast<double>(frame) : 0.0;
+  return res;
+}
+
+}  // namespace roverloop::sim

@@ -1,0 +1,108 @@
+// One whole episode as a scenario file describes it: the world issue's sections (world, rover,
+// physics, camera) plus the navigator's parameters, the goal, the limits, the closed loop's
+// timing and the expected outcome for regression. This is the closed-loop runner's own type,
+// the one place where sim/ uses nav/.
+#pragma once
+
+#include <string>
+
+#include "nav/navigator.h"
+#include "sim/world_params.h"
+
+namespace roverloop::sim {
+
+// What the rover is asked to do, and its success test.
+//   circle:   reach the circle (x_m, y_m, radius_m) without collision
+//   line:     cross the line through (x_m, y_m) perpendicular to heading_deg, moving along it
+//   distance: drive distance_m (path length) without collision
+//   target:   track rock `target_rock` (its first image position is projected into the first
+//             frame, as an operator's click) and stop within stop_within_m of its edge
+//   stop:     stop in front of an obstacle (nav.avoid.stop_ttc_s) without touching it
+struct GoalParams {
+  std::string kind;  // required for `run`: circle, line, distance, target or stop
+  double x_m = 0.0, y_m = 0.0;
+  double radius_m = 1.0;
+  double heading_deg = 0.0;
+  double distance_m = 10.0;
+  int target_rock = 0;
+  double stop_within_m = 1.0;
+};
+template <class V>
+void visit_fields(GoalParams& p, V& v) {
+  v.field({"kind", 0, 0, "", "circle, line, distance, target or stop"}, p.kind);
+  v.field({"x_m", -1000, 1000, "m", "circle centre / a point of the line, x"}, p.x_m);
+  v.field({"y_m", -1000, 1000, "m", "circle centre / a point of the line, y"}, p.y_m);
+  v.field({"radius_m", 0.05, 100, "m", "circle radius"}, p.radius_m);
+  v.field({"heading_deg", -360, 360, "deg", "line: direction in which it is crossed"},
+          p.heading_deg);
+  v.field({"distance_m", 0.1, 10000, "m", "distance goal: path length"}, p.distance_m);
+  v.field({"target_rock", 0, 65000, "", "target goal: rock id (explicit rocks are 1, 2, ...)"},
+          p.target_rock);
+  v.field({"stop_within_m", 0.01, 100, "m", "target goal: largest stopping gap to its edge"},
+          p.stop_within_m);
+}
+
+struct LimitsParams {
+  double max_time_s = 240.0;     // simulated time; then the outcome is timeout
+  double hazard_height_m = 0.0;  // touching a rock taller than this is a collision; 0 = the
+                                 // rover's ground clearance (rover.clearance_m)
+  double rest_speed_mps = 0.02;  // the rover is at rest under this speed ...
+  double rest_time_s = 1.0;      // ... for this long (stop and target goals)
+};
+template <class V>
+void visit_fields(LimitsParams& p, V& v) {
+  v.field({"max_time_s", 1, 1e5, "s", "simulated time limit"}, p.max_time_s);
+  v.field({"hazard_height_m", 0, 10, "m", "collision rock height (0 = rover clearance)"},
+          p.hazard_height_m);
+  v.field({"rest_speed_mps", 0.001, 1, "m/s", "speed under which the rover is at rest"},
+          p.rest_speed_mps);
+  v.field({"rest_time_s", 0, 60, "s", "time at rest that counts as stopped"}, p.rest_time_s);
+}
+
+// The loop's timing and the track controller.
+struct LoopParams {
+  double nav_latency_s = 0.0;  // a decision reaches the tracks this long after its frame
+  double turn_ratio = 1.0;     // belt speed difference per unit turn command, in max speeds
+};
+template <class V>
+void visit_fields(LoopParams& p, V& v) {
+  v.field({"nav_latency_s", 0, 10, "s", "processing latency of the navigator"}, p.nav_latency_s);
+  v.field({"turn_ratio", 0, 2, "", "belt speed difference per unit turn, in max speeds"},
+          p.turn_ratio);
+}
+
+struct ExpectParams {
+  std::string outcome;  // expected outcome for `regress`; alternatives with '|', e.g.
+                        // "success|collision"; empty = no expectation
+};
+template <class V>
+void visit_fields(ExpectParams& p, V& v) {
+  v.field({"outcome", 0, 0, "", "expected outcome(s), '|'-separated"}, p.outcome);
+}
+
+struct Scenario : WorldScenario {
+  nav::NavParams nav;
+  GoalParams goal;
+  LimitsParams limits;
+  LoopParams loop;
+  ExpectParams expect;
+};
+template <class V>
+void visit_fields(Scenario& p, V& v) {
+  visit_fields(static_cast<WorldScenario&>(p), v);
+  v.group("nav", p.nav);
+  v.group("goal", p.goal);
+  v.group("limits", p.limits);
+  v.group("loop", p.loop);
+  v.group("expect", p.expect);
+}
+
+// The outcomes an episode can end with.
+inline constexpr const char* kOutcomes[] = {"success", "collision",   "timeout",       "stuck",
+                                            "tipped",  "target_lost", "stopped_short", "sim_error"};
+
+// Ranges and cross-field rules of the world part and the navigator; with `episode`, also the goal
+// and expectation rules `run` needs. Throws std::invalid_argument naming the field.
+void check(const Scenario& s, bool episode);
+
+}  // namespace roverloop::sim

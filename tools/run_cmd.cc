@@ -1,0 +1,145 @@
+// `roverloop run [SCENARIO]`: the main job. One closed-loop episode — physics, camera and
+// navigator — with a progress line, a summary, and its files in --out.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "nav/overlay.h"
+#include "sim/episode.h"
+#include "sim/scenario_file.h"
+#include "tools/commands.h"
+#include "tools/episode_io.h"
+#include "tools/input_error.h"
+#include "tools/map_view.h"
+#include "tools/perception_log.h"
+#include "tools/scenario_io.h"
+#include "tools/video_writer.h"
+
+namespace roverloop {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunOptions {
+  std::string scenario = "scenarios/default.yaml";
+  std::vector<std::string> set;
+  std::string out;
+  bool no_video = false;
+  bool dump_config = false;
+  bool quiet = false;
+};
+
+int run_run(const RunOptions& o) {
+  const sim::Scenario sc = load_scenario(o.scenario, o.set, true);
+  if (o.dump_config) {
+    std::cout << sim::dump_scenario(sc);
+    return 0;
+  }
+  const std::string out =
+      o.out.empty() ? "runs/" + (sc.name.empty() ? fs::path(o.scenario).stem().string() : sc.name) +
+                          "-" + std::to_string(sc.seed)
+                    : o.out;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError(out + ": cannot create the output folder (" + ec.message() + ")");
+  const fs::path dir(out);
+  std::ofstream perception(dir / "perception.jsonl");
+  if (!perception) throw InputError((dir / "perception.jsonl").string() + ": cannot write");
+
+  std::unique_ptr<VideoWriter> video;
+  if (!o.no_video)
+    video = std::make_unique<VideoWriter>((dir / "overlay.mp4").string(), sc.camera.fps);
+  std::unique_ptr<MapView> map, big_map;  // the video's and map.png's (built on the first frame)
+  std::vector<sim::TrajectoryRow> path;
+  cv::Mat overlay, map_img, side;
+  const bool tty = isatty(fileno(stderr));
+  double next_report = 0;
+
+  // observers: read-only, they see each frame after the navigator decided
+  auto observer = [&](const sim::FrameView& v) {
+    perception << perception_json(v.decision).dump() << '\n';
+    path.push_back(v.row);
+    if (!big_map) {
+      big_map = std::make_unique<MapView>(v.world, sc, 900);
+      if (video) map = std::make_unique<MapView>(v.world, sc, 2 * sc.camera.height_px);
+    }
+    if (video) {
+      nav::draw_overlay(v.image.gray, v.decision, overlay);
+      map_img = map->draw(path, v.world.rover().X_WB);
+      cv::hconcat(overlay, map_img, side);
+      char text[96];
+      std::snprintf(text, sizeof text, "t %.1f s  %s", v.row.t_s, nav::to_string(v.row.behaviour));
+      cv::putText(side, text, {overlay.cols + 6, side.rows - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                  cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+      video->write(side);
+    }
+  };
+  auto progress = [&](double t) {
+    if (o.quiet || t < next_report) return;
+    next_report = t + 5.0;
+    const sim::TrajectoryRow& r = path.back();
+    std::fprintf(stderr,
+                 tty ? "\rrun: t %6.1f / %.0f s  x %6.2f y %6.2f  %-8s"
+                     : "run: t %.1f / %.0f s  x %.2f y %.2f  %s\n",
+                 t, sc.limits.max_time_s, r.x_m, r.y_m, nav::to_string(r.behaviour));
+  };
+  sim::EpisodeResult res;
+  try {
+    res = sim::run_episode(sc, observer, progress);
+  } catch (const std::invalid_argument& e) {  // bad parameters found while building the world
+    throw InputError(o.scenario + ": " + e.what());
+  } catch (const std::runtime_error& e) {  // no OSMesa, unreadable asset
+    throw InputError(o.scenario + ": " + e.what());
+  }
+  if (tty && !o.quiet) std::fprintf(stderr, "\n");
+  if (video) video->close();
+
+  const nlohmann::json summary = summary_json(res, sc, o.scenario);
+  write_json((dir / "summary.json").string(), summary);
+  write_trajectory_csv((dir / "trajectory.csv").string(), res.trajectory);
+  if (big_map && !path.empty()) {
+    const Eigen::Isometry3d last =
+        Eigen::Translation3d(path.back().x_m, path.back().y_m, path.back().z_m) *
+        Eigen::AngleAxisd(path.back().yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ());
+    cv::imwrite((dir / "map.png").string(), big_map->draw(path, last));
+  }
+
+  const sim::Metrics& m = res.metrics;
+  std::printf("scenario: %s (seed %d)   GL: %s\n", sc.name.c_str(), sc.seed, res.gl_info.c_str());
+  std::printf("outcome: %s — %s (t = %.1f s)\n", res.outcome.c_str(), res.cause.c_str(),
+              res.end_time_s);
+  std::printf(
+      "distance %.2f m   path ratio %.2f   speed %.0f m/h   min clearance %.2f m   avoidance "
+      "manoeuvres %d   frames %lld\n",
+      m.distance_m, m.path_ratio, m.speed_m_per_h, m.min_clearance_m, m.avoidance_manoeuvres,
+      static_cast<long long>(m.frames));
+  const sim::Timing& t = res.timing;
+  std::printf(
+      "wall %.2f s (physics %.2f, render %.2f, navigator %.2f = %.2f ms/frame)   %.1fx real time\n",
+      t.wall_s, t.physics_s, t.render_s, t.nav_s, t.nav_ms_per_frame, t.realtime_factor);
+  std::printf("wrote %s/ (summary.json trajectory.csv perception.jsonl map.png%s)\n", out.c_str(),
+              video ? " overlay.mp4" : "");
+  return 0;
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* c = app.add_subcommand(
+      "run", "Run one closed-loop episode (physics, camera, navigator) and write its results");
+  c->add_option("scenario", o->scenario, "scenario file")->capture_default_str();
+  c->add_option("--set", o->set, "override a field: path.to.field=value (repeatable)");
+  c->add_option("--out", o->out, "output folder (default runs/<scenario>-<seed>/)");
+  c->add_flag("--no-video", o->no_video, "do not write overlay.mp4");
+  c->add_flag("--dump-config", o->dump_config, "print the fully resolved scenario and exit");
+  c->add_flag("-q,--quiet", o->quiet, "no progress line");
+  c->callback([o, &exit_code] { exit_code = run_run(*o); });
+}
+
+}  // namespace roverloop

@@ -1,0 +1,84 @@
+#include "tools/subprocess.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <thread>
+
+namespace roverloop {
+
+std::string self_path() { return std::filesystem::read_symlink("/proc/self/exe").string(); }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+pid_t start(const Job& j) {
+  std::vector<char*> argv;
+  for (const std::string& a : j.argv) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed: cannot start a child process");
+  if (pid == 0) {  // child: redirect, then exec; only async-signal-safe calls from here
+    auto redirect = [](const std::string& path, int fd) {
+      if (path.empty()) return;
+      const int f = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (f >= 0) dup2(f, fd), close(f);
+    };
+    redirect(j.stdout_path, STDOUT_FILENO);
+    redirect(j.stderr_path, STDERR_FILENO);
+    setpgid(0, 0);  // its own group, so a timeout kills what it started too
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  setpgid(pid, pid);  // also from the parent: no window in which a kill would miss it
+  return pid;
+}
+
+}  // namespace
+
+void run_jobs(const std::vector<Job>& jobs, int parallel,
+              const std::function<void(size_t, const ProcessResult&)>& done) {
+  struct Running {
+    size_t index;
+    Clock::time_point started;
+  };
+  std::map<pid_t, Running> running;
+  size_t next = 0;
+  parallel = std::max(1, parallel);
+  while (next < jobs.size() || !running.empty()) {
+    while (next < jobs.size() && static_cast<int>(running.size()) < parallel) {
+      running[start(jobs[next])] = {next, Clock::now()};
+      ++next;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0 && running.count(pid)) {
+      const Running r = running[pid];
+      running.erase(pid);
+      ProcessResult res;
+      res.wall_s = std::chrono::duration<double>(Clock::now() - r.started).count();
+      if (WIFEXITED(status)) res.exit_code = WEXITSTATUS(status);
+      if (WIFSIGNALED(status)) res.signal = WTERMSIG(status);
+      const double limit = jobs[r.index].timeout_s;
+      res.timed_out = limit > 0 && res.signal == SIGKILL && res.wall_s >= limit;
+      done(r.index, res);
+      continue;
+    }
+    // time limits: kill the child's whole process group
+    for (const auto& [p, r] : running) {
+      const double limit = jobs[r.index].timeout_s;
+      if (limit > 0 && std::chrono::duration<double>(Clock::now() - r.started).count() > limit)
+        kill(-p, SIGKILL);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+}  // namespace roverloop
