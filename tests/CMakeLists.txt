@@ -22,9 +22,19 @@ roverloop_test(navigator_test SOURCES nav/navigator_test.cc LIBS roverloop::io)
 roverloop_test(sim_test SOURCES sim/world_test.cc sim/rock_field_test.cc sim/scenario_file_test.cc
                LIBS roverloop::sim)
 roverloop_test(renderer_test SOURCES sim/renderer_test.cc LIBS roverloop::sim)
+roverloop_test(episode_test SOURCES sim/episode_test.cc LIBS roverloop::sim LABEL scenario)
 roverloop_test(replay_cli_test SOURCES tools/replay_cli_test.cc LIBS roverloop::io LABEL cli)
 roverloop_test(world_cli_test SOURCES tools/world_cli_test.cc LIBS roverloop::sim LABEL cli)
+roverloop_test(run_cli_test SOURCES tools/run_cli_test.cc LIBS roverloop::io LABEL cli)
+add_dependencies(run_cli_test roverloop)
 add_dependencies(replay_cli_test roverloop)
+
+# the regression suite: every scenario with an expect: outcome, in parallel child processes
+add_test(NAME regress_suite
+         COMMAND roverloop regress ${PROJECT_SOURCE_DIR}/scenarios --out ${CMAKE_BINARY_DIR}/regress
+                 --junit ${CMAKE_BINARY_DIR}/regress/junit.xml)
+set_tests_properties(regress_suite PROPERTIES LABELS scenario ENVIRONMENT "DISPLAY=;LP_NUM_THREADS=1"
+                     TIMEOUT 1200 RUN_SERIAL TRUE)
 add_dependencies(world_cli_test roverloop)
 
 if(ROVERLOOP_BENCHMARKS)

@@ -86,7 +86,8 @@ BENCHMARK(BM_LucasKanade);
 void BM_Foe(benchmark::State& st) {
   nav::Navigator n(nav::NavParams{});
   n.step({frames()[10], 0.0, std::nullopt, std::nullopt});
-  const std::vector<nav::FlowVector> flow = n.step({frames()[11], 1 / 7.0, std::nullopt, std::nullopt}).flow;
+  const std::vector<nav::FlowVector> flow =
+      n.step({frames()[11], 1 / 7.0, std::nullopt, std::nullopt}).flow;
   nav::FoeEstimator f(nav::FoeParams{});
   nav::FoeResult r;
   for (auto _ : st) {
@@ -103,7 +104,8 @@ void BM_Frame(benchmark::State& st) {
   size_t i = 0;
   double detect_frames = 0;
   for (auto _ : st) {
-    const nav::Decision& d = n.step({frames()[i % frames().size()], i / 7.0, std::nullopt, std::nullopt});
+    const nav::Decision& d =
+        n.step({frames()[i % frames().size()], i / 7.0, std::nullopt, std::nullopt});
     detect_frames += d.new_corners > 0;
     ++i;
   }

@@ -180,7 +180,8 @@ TEST(Navigator, DegenerateFramesGiveADecisionWithAReason) {
     for (const ClusterInfo& c : d.clusters) EXPECT_FALSE(c.ttc.ok);
   }
   // a repeated timestamp gives no TTC in seconds rather than a division by zero
-  const Decision& d = nav.step({cv::Mat(100, 120, CV_8U, cv::Scalar(7)), 0.9, std::nullopt, std::nullopt});
+  const Decision& d =
+      nav.step({cv::Mat(100, 120, CV_8U, cv::Scalar(7)), 0.9, std::nullopt, std::nullopt});
   EXPECT_TRUE(finite(d));
 }
 
@@ -191,7 +192,8 @@ TEST(Navigator, SameInputGivesIdenticalPerception) {
   for (std::string* out : {&a, &b}) {
     Navigator nav(NavParams{});
     for (size_t i = 0; i < frames.size(); ++i)
-      *out += perception_json(nav.step({frames[i], i / 7.0, std::nullopt, std::nullopt})).dump() + "\n";
+      *out +=
+          perception_json(nav.step({frames[i], i / 7.0, std::nullopt, std::nullopt})).dump() + "\n";
   }
   EXPECT_EQ(a, b);
   EXPECT_GT(a.size(), 10000u);

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "cli.h"
 #include "tools/synthetic.h"
 
 namespace fs = std::filesystem;
@@ -22,15 +23,8 @@ struct CliRun {
 };
 
 CliRun run(const std::string& args) {
-  CliRun r;
-  const std::string cmd = std::string(ROVERLOOP_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  auto [status, output] = roverloop::testing_cli::run(args);
+  return {status, output};
 }
 
 fs::path fresh_dir(const std::string& name) {

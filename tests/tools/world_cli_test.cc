@@ -7,21 +7,14 @@
 #include <filesystem>
 #include <fstream>
 
+#include "cli.h"
 #include "sim/mesh.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-std::pair<int, std::string> run(const std::string& args) {
-  std::string out;
-  FILE* p = popen((std::string(ROVERLOOP_BINARY) + " " + args + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using roverloop::testing_cli::run;
 
 const std::string kDefault = std::string(ROVERLOOP_SOURCE_DIR) + "/scenarios/default.yaml";
 

@@ -1,0 +1,137 @@
+// The closed loop: determinism, read-only observers, the loop's timing, and outcomes.
+#include "sim/episode.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "nav/overlay.h"
+#include "sim/scenario_file.h"
+
+namespace roverloop::sim {
+namespace {
+
+Scenario load(const std::string& name, const std::vector<std::string>& set = {}) {
+  const std::string path = std::string(ROVERLOOP_SOURCE_DIR) + "/scenarios/" + name + ".yaml";
+  return read_scenario<Scenario>(load_layered(path, set), path);
+}
+
+void expect_same(const EpisodeResult& a, const EpisodeResult& b) {
+  EXPECT_EQ(a.outcome, b.outcome);
+  EXPECT_EQ(a.cause, b.cause);
+  EXPECT_EQ(a.end_time_s, b.end_time_s);
+  EXPECT_EQ(a.metrics.distance_m, b.metrics.distance_m);
+  EXPECT_EQ(a.metrics.min_clearance_m, b.metrics.min_clearance_m);
+  EXPECT_EQ(a.metrics.avoidance_manoeuvres, b.metrics.avoidance_manoeuvres);
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (size_t i = 0; i < a.trajectory.size(); ++i) {
+    const TrajectoryRow &p = a.trajectory[i], &q = b.trajectory[i];
+    ASSERT_EQ(p.x_m, q.x_m) << "frame " << i;
+    ASSERT_EQ(p.y_m, q.y_m) << "frame " << i;
+    ASSERT_EQ(p.yaw_deg, q.yaw_deg) << "frame " << i;
+    ASSERT_EQ(p.cmd_turn, q.cmd_turn) << "frame " << i;
+    ASSERT_EQ(p.behaviour, q.behaviour) << "frame " << i;
+  }
+}
+
+TEST(Episode, SameScenarioAndSeedGiveTheSameTrajectoryAndMetrics) {
+  const Scenario s = load("rock_ahead", {"limits.max_time_s=25"});
+  const EpisodeResult a = run_episode(s), b = run_episode(s);
+  EXPECT_GT(a.metrics.avoidance_manoeuvres, 0) << "the test should exercise the navigator";
+  expect_same(a, b);
+  Scenario other = s;
+  other.seed += 1;  // another seed: another camera noise, another trajectory
+  const EpisodeResult c = run_episode(other);
+  bool differs = c.trajectory.size() != a.trajectory.size();
+  for (size_t i = 0; !differs && i < a.trajectory.size(); ++i)
+    differs = a.trajectory[i].x_m != c.trajectory[i].x_m;
+  EXPECT_TRUE(differs);
+}
+
+TEST(Episode, ObserversDoNotChangeTheTrajectory) {
+  const Scenario s = load("rock_ahead", {"limits.max_time_s=8"});
+  const EpisodeResult plain = run_episode(s);
+  int frames = 0;
+  cv::Mat overlay;
+  const EpisodeResult watched = run_episode(s, [&](const FrameView& v) {
+    nav::draw_overlay(v.image.gray, v.decision, overlay);  // what `run` does for the video
+    ++frames;
+  });
+  EXPECT_EQ(frames, watched.metrics.frames);
+  expect_same(plain, watched);
+}
+
+TEST(Episode, CameraTicksAtItsRateAndLatencyDelaysTheCommand) {
+  Scenario s = load("open_plain", {"limits.max_time_s=3", "loop.nav_latency_s=0.5"});
+  const EpisodeResult r = run_episode(s);
+  EXPECT_EQ(r.outcome, "timeout");
+  // 3 s at 7 fps: frames at 0, 1/7, ... up to but not including 3 s
+  EXPECT_EQ(r.metrics.frames, 21);
+  for (const TrajectoryRow& row : r.trajectory) {
+    if (row.t_s < 0.5) {  // no decision has reached the tracks yet
+      EXPECT_EQ(row.belt_left_mps, 0.0) << row.t_s;
+    } else if (row.t_s > 1.0) {
+      EXPECT_GT(row.belt_left_mps, 0.0) << row.t_s;
+    }
+  }
+}
+
+TEST(Episode, DrivingIntoARockWithAvoidanceOffIsACollisionWithThatRock) {
+  // a threshold of 0 s never triggers: the rover drives straight into the rock
+  const Scenario s =
+      load("rock_ahead", {"nav.avoid.ttc_threshold_s=0", "nav.heading.enabled=false"});
+  const EpisodeResult r = run_episode(s);
+  EXPECT_EQ(r.outcome, "collision") << r.cause;
+  EXPECT_EQ(r.collision_rock, 1);
+  EXPECT_EQ(r.metrics.min_clearance_m, 0.0);
+  EXPECT_NEAR(r.trajectory.back().x_m, -1.0 - 0.25 - 0.2, 0.15);  // nose at the rock's edge
+}
+
+TEST(Episode, AnInclineAtTheTipLimitEndsAsTippedNotAsACrash) {
+  const Scenario s = load("slope_10deg", {"world.terrain.slope_deg=41", "limits.max_time_s=30"});
+  const EpisodeResult r = run_episode(s);
+  EXPECT_EQ(r.outcome, "tipped") << r.cause;
+  EXPECT_LT(r.end_time_s, 5.0);
+}
+
+TEST(Episode, ATargetOutsideTheFirstFrameIsLost) {
+  Scenario s = load("target_rock");
+  s.world.rocks.explicit_rocks[0].y_m = 6.0;  // far to the left of the view
+  const EpisodeResult r = run_episode(s);
+  EXPECT_EQ(r.outcome, "target_lost");
+}
+
+TEST(Episode, AnEpisodeScenarioNeedsAGoalAndKnownExpectations) {
+  Scenario s = load("open_plain");
+  s.goal.kind.clear();
+  try {
+    check(s, true);
+    FAIL() << "a missing goal.kind must be rejected";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("goal.kind is required"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(check(s, false));  // `world` and `render` need no goal
+  s = load("open_plain");
+  s.expect.outcome = "success|crashed";
+  EXPECT_THROW(check(s, true), std::invalid_argument);
+  s = load("open_plain");
+  s.goal.kind = "target";
+  s.goal.target_rock = 3;  // open_plain has no rocks
+  EXPECT_THROW(check(s, true), std::invalid_argument);
+}
+
+TEST(Episode, FootprintGapIsTheDistanceFromTheRectangleToTheRockEdge) {
+  RoverParams r;  // 0.40 long, 0.28 gauge + 0.05 track: half width 0.165
+  Rock rock;
+  rock.diameter_m = 0.2;
+  rock.base = Eigen::Vector3d(1.0, 0, 0);
+  const Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  EXPECT_NEAR(footprint_gap(X, r, rock), 1.0 - 0.2 - 0.1, 1e-12);
+  rock.base = Eigen::Vector3d(0, -0.5, 0);
+  EXPECT_NEAR(footprint_gap(X, r, rock), 0.5 - 0.165 - 0.1, 1e-12);
+  rock.base = Eigen::Vector3d(0.1, 0.1, 0);
+  EXPECT_LT(footprint_gap(X, r, rock), 0.0);
+}
+
+}  // namespace
+}  // namespace roverloop::sim

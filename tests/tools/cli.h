@@ -1,0 +1,24 @@
+// Runs the roverloop binary with arguments (stderr merged into the output), for the CLI tests.
+#pragma once
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+#include <utility>
+
+namespace roverloop::testing_cli {
+
+// (exit status, stdout + stderr); status -1 when it did not exit normally.
+inline std::pair<int, std::string> run(const std::string& args) {
+  std::string out;
+  FILE* p = popen((std::string(ROVERLOOP_BINARY) + " " + args + " 2>&1").c_str(), "r");
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+}  // namespace roverloop::testing_cli

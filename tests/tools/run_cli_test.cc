@@ -1,0 +1,113 @@
+// `roverloop run` and `roverloop regress` end to end: the files of an episode, the exit codes,
+// one clear error for bad input, and a regression that fails when an outcome differs.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "cli.h"
+
+namespace fs = std::filesystem;
+using roverloop::testing_cli::run;
+
+namespace {
+
+const std::string kScenarios = std::string(ROVERLOOP_SOURCE_DIR) + "/scenarios/";
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::path(testing::TempDir()) / ("roverloop_run_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+size_t lines(const fs::path& p) {
+  std::ifstream in(p);
+  size_t n = 0;
+  for (std::string l; std::getline(in, l);) ++n;
+  return n;
+}
+
+TEST(RunCli, WritesTheEpisodeFilesAndExitsZeroWhateverTheOutcome) {
+  const fs::path out = fresh_dir("files");
+  auto [st, text] =
+      run("run " + kScenarios + "open_plain.yaml --set limits.max_time_s=4 --out " + out.string());
+  ASSERT_EQ(st, 0) << text;
+  EXPECT_NE(text.find("outcome: timeout"), std::string::npos) << text;
+  std::ifstream in(out / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["outcome"], "timeout");
+  EXPECT_EQ(s["scenario"]["name"], "open_plain");
+  EXPECT_EQ(s["scenario"]["hash"].get<std::string>().size(), 16u);
+  EXPECT_NE(s["versions"]["gl"].get<std::string>().find("Mesa"), std::string::npos);
+  const int frames = s["metrics"]["frames"];
+  EXPECT_EQ(frames, 28);                                                      // 4 s at 7 fps
+  EXPECT_EQ(lines(out / "trajectory.csv"), static_cast<size_t>(frames) + 1);  // + header
+  EXPECT_EQ(lines(out / "perception.jsonl"), static_cast<size_t>(frames));
+  const cv::Mat map = cv::imread((out / "map.png").string());
+  EXPECT_EQ(map.cols, 900);
+  cv::VideoCapture video((out / "overlay.mp4").string());
+  ASSERT_TRUE(video.isOpened());
+  EXPECT_EQ(static_cast<int>(video.get(cv::CAP_PROP_FRAME_COUNT)), frames);
+}
+
+TEST(RunCli, BadInputIsOneClearErrorAndExitTwo) {
+  const fs::path dir = fresh_dir("bad");
+  {
+    std::ofstream f(dir / "typo.yaml");
+    f << "name: typo\ngoal: {kind: line, x_m: 2}\nnav:\n  avoid: {ttc_treshold_s: 3}\n";
+  }
+  auto [st, text] = run("run " + (dir / "typo.yaml").string() + " --out " + (dir / "o").string());
+  EXPECT_EQ(st, 2) << text;
+  EXPECT_NE(text.find("typo.yaml:4"), std::string::npos) << text;
+  EXPECT_NE(text.find("ttc_treshold_s"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(dir / "o"));  // nothing written for bad input
+  {
+    std::ofstream f(dir / "nogoal.yaml");
+    f << "name: nogoal\n";
+  }
+  std::tie(st, text) = run("run " + (dir / "nogoal.yaml").string());
+  EXPECT_EQ(st, 2) << text;
+  EXPECT_NE(text.find("goal.kind is required"), std::string::npos) << text;
+  std::tie(st, text) = run("run " + kScenarios + "open_plain.yaml --set nav.avoid.turn=7");
+  EXPECT_EQ(st, 2) << text;
+  EXPECT_NE(text.find("nav.avoid.turn"), std::string::npos) << text;
+}
+
+TEST(RunCli, DumpConfigPrintsTheResolvedScenarioWithTheOverrides) {
+  auto [st, text] = run("run " + kScenarios + "rock_ahead.yaml --dump-config --set seed=5");
+  ASSERT_EQ(st, 0) << text;
+  EXPECT_NE(text.find("seed: 5"), std::string::npos) << text;
+  EXPECT_NE(text.find("derotate:"), std::string::npos);
+  EXPECT_NE(text.find("kind: line"), std::string::npos);
+}
+
+TEST(RegressCli, AnOutcomeThatDiffersFromItsExpectationFailsTheSuite) {
+  const fs::path dir = fresh_dir("regress");
+  fs::create_directories(dir / "suite");
+  fs::copy_file(kScenarios + "open_plain.yaml", dir / "suite" / "plain_ok.yaml");
+  {  // the same episode, cut short, expected to succeed: it times out
+    std::ifstream in(kScenarios + "open_plain.yaml");
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    text.replace(text.find("name: open_plain"), 16, "name: plain_short");
+    text.replace(text.find("max_time_s: 90"), 14, "max_time_s: 3");
+    std::ofstream(dir / "suite" / "plain_short.yaml") << text;
+  }
+  const fs::path junit = dir / "junit.xml";
+  auto [st, text] = run("regress " + (dir / "suite").string() + " --jobs 2 --out " +
+                        (dir / "out").string() + " --junit " + junit.string());
+  EXPECT_EQ(st, 1) << text;
+  EXPECT_NE(text.find("2 scenarios, 1 failed"), std::string::npos) << text;
+  std::ifstream x(junit);
+  const std::string xml((std::istreambuf_iterator<char>(x)), {});
+  EXPECT_NE(xml.find("tests=\"2\" failures=\"1\""), std::string::npos) << xml;
+  EXPECT_NE(xml.find("expected success, got timeout"), std::string::npos) << xml;
+  std::ifstream j(dir / "out" / "regress.json");
+  const nlohmann::json r = nlohmann::json::parse(j);
+  ASSERT_EQ(r.size(), 2u);
+}
+
+}  // namespace
