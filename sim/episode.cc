@@ -30,6 +30,15 @@ void check(const Scenario& s, bool episode) {
                                   " must name an explicit rock: 1 .. " +
                                   std::to_string(rocks.size()) + " (world.rocks.explicit)");
   }
+  const DriveParams& dr = s.drive;
+  if (dr.mode != "navigator" && dr.mode != "script")
+    throw std::invalid_argument("drive.mode = " + dr.mode + " is not a mode: navigator or script");
+  if (dr.mode == "script" && dr.script.empty())
+    throw std::invalid_argument("drive.mode = script needs drive.script commands");
+  for (size_t i = 1; i < dr.script.size(); ++i)
+    if (dr.script[i].t_s <= dr.script[i - 1].t_s)
+      throw std::invalid_argument("drive.script[" + std::to_string(i) +
+                                  "].t_s must be later than the command before it");
   if (k == "stop" && s.nav.avoid.stop_ttc_s <= 0)
     throw std::invalid_argument("goal.kind = stop needs nav.avoid.stop_ttc_s > 0");
   std::stringstream alts(s.expect.outcome);
@@ -119,6 +128,8 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
   nav::Command command{};             // held between decisions
   nav::Behaviour last_behaviour = nav::Behaviour::kCruise;
   CameraImage image;
+  const bool scripted = s.drive.mode == "script";
+  size_t next_script = 0;
   Eigen::Isometry3d prev_X_WC = X_WC;
   double prev_frame_t = 0;
   int64_t frame = 0, next_frame_tick = 0, rest_since = -1;
@@ -135,6 +146,12 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
   for (int64_t tick = 0; res.outcome.empty(); ++tick) {
     const RoverState& st = world.rover();
     const double t = world.time_s();
+    if (scripted) {  // the script drives; the navigator still sees and logs every frame
+      while (next_script < s.drive.script.size() && s.drive.script[next_script].t_s <= t) {
+        command = {s.drive.script[next_script].forward, s.drive.script[next_script].turn};
+        ++next_script;
+      }
+    }
     // the camera: a frame on its ticks, the navigator steps on it
     if (tick == next_frame_tick) {
       X_WC = st.X_WB * X_BC;
@@ -159,7 +176,7 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
       const auto r2 = Clock::now();
       t_render += seconds(r1 - r0);
       t_nav += seconds(r2 - r1);
-      pending.push_back({tick + latency, d.command});
+      if (!scripted) pending.push_back({tick + latency, d.command});
       if (d.behaviour == nav::Behaviour::kAvoid && last_behaviour != nav::Behaviour::kAvoid)
         ++res.metrics.avoidance_manoeuvres;
       last_behaviour = d.behaviour;
@@ -180,13 +197,16 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
       row.pitch_deg = e[1];
       row.roll_deg = e[2];
       row.speed_mps = st.v_W.head<2>().norm();
-      row.cmd_forward = d.command.forward;
-      row.cmd_turn = d.command.turn;
+      row.cmd_forward = scripted ? command.forward : d.command.forward;
+      row.cmd_turn = scripted ? command.turn : d.command.turn;
       row.belt_left_mps = st.belt_left_mps;
       row.belt_right_mps = st.belt_right_mps;
       row.behaviour = d.behaviour;
       res.trajectory.push_back(row);
-      if (observer) observer({world, image, d, X_WC, row, camera.intrinsics()});
+      if (observer && !observer({world, image, d, X_WC, row, camera.intrinsics()}) &&
+          res.outcome.empty())
+        finish("timeout",
+               "the observer ended the episode after " + std::to_string(frame + 1) + " frames");
       if (progress) progress(t);
       ++frame;
       next_frame_tick = static_cast<int64_t>(std::llround(frame * rate / s.camera.fps));
@@ -198,6 +218,7 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
       command = pending.front().command;
       pending.pop_front();
     }
+
     const double v = rp.max_speed_mps;
     const double turn = s.loop.turn_ratio * command.turn;
     world.set_tracks(std::clamp(v * (command.forward - turn), -v, v),

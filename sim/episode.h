@@ -63,7 +63,8 @@ struct FrameView {
   const TrajectoryRow& row;
   const Intrinsics& K;
 };
-using FrameObserver = std::function<void(const FrameView&)>;
+// Returns false to end the episode after this frame (outcome timeout, e.g. a recording's length).
+using FrameObserver = std::function<bool(const FrameView&)>;
 
 // Runs one episode. Throws std::invalid_argument for a scenario that check(s, true) rejects and
 // std::runtime_error when the renderer cannot start; everything else is an outcome.

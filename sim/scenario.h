@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "nav/navigator.h"
 #include "sim/world_params.h"
@@ -71,6 +72,29 @@ void visit_fields(LoopParams& p, V& v) {
           p.turn_ratio);
 }
 
+// Who drives: the navigator (the closed loop) or a script of timed commands, for datasets with
+// a chosen path. A script command holds from its t_s until the next one's.
+struct ScriptCommand {
+  double t_s = 0.0;
+  double forward = 0.0;  // as the navigator's commands: [0, 1] (negative: reverse)
+  double turn = 0.0;     // [-1, 1], + = left
+};
+template <class V>
+void visit_fields(ScriptCommand& p, V& v) {
+  v.field({"t_s", 0, 1e6, "s", "time from which this command holds"}, p.t_s);
+  v.field({"forward", -1, 1, "", "forward command"}, p.forward);
+  v.field({"turn", -1, 1, "", "turn command, + = left"}, p.turn);
+}
+struct DriveParams {
+  std::string mode = "navigator";  // navigator or script
+  std::vector<ScriptCommand> script;
+};
+template <class V>
+void visit_fields(DriveParams& p, V& v) {
+  v.field({"mode", 0, 0, "", "navigator (closed loop) or script (drive.script commands)"}, p.mode);
+  v.list("script", p.script);
+}
+
 struct ExpectParams {
   std::string outcome;  // expected outcome for `regress`; alternatives with '|', e.g.
                         // "success|collision"; empty = no expectation
@@ -85,6 +109,7 @@ struct Scenario : WorldScenario {
   GoalParams goal;
   LimitsParams limits;
   LoopParams loop;
+  DriveParams drive;
   ExpectParams expect;
 };
 template <class V>
@@ -94,6 +119,7 @@ void visit_fields(Scenario& p, V& v) {
   v.group("goal", p.goal);
   v.group("limits", p.limits);
   v.group("loop", p.loop);
+  v.group("drive", p.drive);
   v.group("expect", p.expect);
 }
 

@@ -27,6 +27,9 @@ roverloop_test(replay_cli_test SOURCES tools/replay_cli_test.cc LIBS roverloop::
 roverloop_test(world_cli_test SOURCES tools/world_cli_test.cc LIBS roverloop::sim LABEL cli)
 roverloop_test(run_cli_test SOURCES tools/run_cli_test.cc LIBS roverloop::io LABEL cli)
 add_dependencies(run_cli_test roverloop)
+roverloop_test(record_cli_test SOURCES tools/record_cli_test.cc
+               LIBS roverloop::io opencv_video Eigen3::Eigen LABEL cli)
+add_dependencies(record_cli_test roverloop)
 add_dependencies(replay_cli_test roverloop)
 
 # the regression suite: every scenario with an expect: outcome, in parallel child processes

@@ -78,6 +78,7 @@ int run_run(const RunOptions& o) {
                   cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
       video->write(side);
     }
+    return true;
   };
   auto progress = [&](double t) {
     if (o.quiet || t < next_report) return;

@@ -53,7 +53,9 @@ void write_npy(const std::string& path, const cv::Mat& f32) {
 }
 
 void imwrite_or_throw(const std::string& path, const cv::Mat& m) {
-  if (!cv::imwrite(path, m)) throw InputError(path + ": cannot write the image");
+  // zlib's fastest level: the sequence is written at the rate it is rendered
+  if (!cv::imwrite(path, m, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+    throw InputError(path + ": cannot write the image");
 }
 
 }  // namespace
@@ -100,12 +102,13 @@ void SequenceWriter::add(double t_s, const sim::CameraImage& img, const Eigen::I
                 q.y(), q.z(), q.w());
   poses_ << line;
 
+  const bool sheet_row = sheet_.size() < 4;
   cv::Mat flow_colour(img.rgb.size(), CV_8UC3, cv::Scalar(0, 0, 0));
   if (f > 0) {
     const sim::FlowTruth flow = sim::flow_truth(K_, rays_, prev_, prev_X_WC_, img, X_WC);
     sim::write_flo(path("flow", f, "flo"), flow);
     imwrite_or_throw(path("flow_valid", f, "png"), flow.valid);
-    flow_colour = sim::colourise_flow(flow);
+    if (sheet_row) flow_colour = sim::colourise_flow(flow);
     const auto foe = sim::foe_truth(K_, prev_X_WC_, X_WC);
     const cv::Mat ttc = sim::ttc_truth(rays_, img, prev_X_WC_, X_WC, t_s - prev_t_);
     std::map<uint16_t, std::vector<float>> by_rock;
@@ -126,7 +129,7 @@ void SequenceWriter::add(double t_s, const sim::CameraImage& img, const Eigen::I
           std::to_string(v.size()));
     }
   }
-  if (sheet_.size() < 4) {
+  if (sheet_row) {
     cv::Mat row;
     cv::hconcat(std::vector<cv::Mat>{bgr, colourise_depth(img.depth_m),
                                      colourise_ids(img.instances), flow_colour},

@@ -56,6 +56,7 @@ TEST(Episode, ObserversDoNotChangeTheTrajectory) {
   const EpisodeResult watched = run_episode(s, [&](const FrameView& v) {
     nav::draw_overlay(v.image.gray, v.decision, overlay);  // what `run` does for the video
     ++frames;
+    return true;
   });
   EXPECT_EQ(frames, watched.metrics.frames);
   expect_same(plain, watched);
