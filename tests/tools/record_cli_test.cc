@@ -2,6 +2,7 @@
 // the ground-truth flow agrees with OpenCV's dense flow and the navigator's LK on the rendered
 // frames, and depth + poses reproject where the flow says.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <filesystem>
@@ -30,10 +31,12 @@ std::string name(int i, const char* ext) {
   return b;
 }
 
-// One short sequence shared by the tests (recorded once).
+// One short sequence shared by the tests of this process (CTest runs each test in its own
+// process, possibly at the same time: the folder is per process).
 const fs::path& sequence() {
   static const fs::path dir = [] {
-    const fs::path d = fs::path(testing::TempDir()) / "roverloop_record_seq";
+    const fs::path d =
+        fs::path(testing::TempDir()) / ("roverloop_record_seq_" + std::to_string(getpid()));
     fs::remove_all(d);
     auto [st, out] = run("record " + kScenarios + "rock_ahead.yaml --npy --frames " +
                          std::to_string(kFrames) + " --out " + d.string() +
