@@ -30,6 +30,10 @@ add_dependencies(run_cli_test roverloop)
 roverloop_test(record_cli_test SOURCES tools/record_cli_test.cc
                LIBS roverloop::io opencv_video Eigen3::Eigen LABEL cli)
 add_dependencies(record_cli_test roverloop)
+roverloop_test(sweep_test SOURCES tools/sweep_test.cc ${PROJECT_SOURCE_DIR}/tools/sweep.cc
+               ${PROJECT_SOURCE_DIR}/tools/scenario_io.cc LIBS roverloop::sim roverloop::io
+               LABEL scenario)
+add_dependencies(sweep_test roverloop)
 add_dependencies(replay_cli_test roverloop)
 
 # the regression suite: every scenario with an expect: outcome, in parallel child processes

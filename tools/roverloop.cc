@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   roverloop::add_run_command(app, exit_code);
   roverloop::add_regress_command(app, exit_code);
   roverloop::add_record_command(app, exit_code);
+  roverloop::add_sweep_command(app, exit_code);
   roverloop::add_replay_command(app, exit_code);
   roverloop::add_world_command(app, exit_code);
   roverloop::add_render_command(app, exit_code);

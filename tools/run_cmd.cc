@@ -2,12 +2,15 @@
 // navigator — with a progress line, a summary, and its files in --out.
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "nav/overlay.h"
 #include "sim/episode.h"
@@ -40,6 +43,14 @@ int run_run(const RunOptions& o) {
     std::cout << sim::dump_scenario(sc);
     return 0;
   }
+  // test hooks for the sweep's isolation tests: an episode that crashes or hangs
+  auto hook = [&](const char* name) {
+    const char* v = std::getenv(name);
+    return v && std::atoi(v) == sc.seed;
+  };
+  if (hook("ROVERLOOP_TEST_CRASH_SEED")) std::abort();
+  if (hook("ROVERLOOP_TEST_HANG_SEED"))
+    for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
   const std::string out =
       o.out.empty() ? "runs/" + (sc.name.empty() ? fs::path(o.scenario).stem().string() : sc.name) +
                           "-" + std::to_string(sc.seed)

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -34,6 +35,11 @@ pid_t start(const Job& j) {
     redirect(j.stdout_path, STDOUT_FILENO);
     redirect(j.stderr_path, STDERR_FILENO);
     setpgid(0, 0);  // its own group, so a timeout kills what it started too
+    if (j.memory_limit_mb > 0) {
+      const rlim_t bytes = static_cast<rlim_t>(j.memory_limit_mb * 1024 * 1024);
+      const struct rlimit lim = {bytes, bytes};
+      setrlimit(RLIMIT_AS, &lim);
+    }
     execv(argv[0], argv.data());
     _exit(127);
   }

@@ -18,7 +18,8 @@ struct ProcessResult {
 struct Job {
   std::vector<std::string> argv;  // argv[0] is the program path
   std::string stdout_path, stderr_path;
-  double timeout_s = 0;  // 0 = none
+  double timeout_s = 0;        // 0 = none
+  double memory_limit_mb = 0;  // address-space limit of the child (RLIMIT_AS); 0 = none
 };
 
 // Runs `jobs` with at most `parallel` at once; `done(i, result)` is called in the parent as each

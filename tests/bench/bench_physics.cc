@@ -2,14 +2,15 @@
 // its 10 ray contacts) at 240 Hz, one thread: time per step and simulated seconds per second.
 #include <benchmark/benchmark.h>
 
+#include "sim/scenario.h"
 #include "sim/scenario_file.h"
 #include "sim/world.h"
 
 using namespace roverloop;
 
-static sim::WorldScenario default_world() {
+static sim::Scenario default_world() {
   const std::string path = std::string(ROVERLOOP_SOURCE_DIR) + "/scenarios/default.yaml";
-  sim::WorldScenario s = sim::read_scenario<sim::WorldScenario>(sim::load_layered(path, {}), path);
+  sim::Scenario s = sim::read_scenario<sim::Scenario>(sim::load_layered(path, {}), path);
   return s;
 }
 
@@ -29,7 +30,7 @@ BENCHMARK(BM_PhysicsStep)->MinTime(2.0);
 
 // 60 simulated seconds from a fresh world, as one episode's physics would cost
 static void BM_Physics60s(benchmark::State& st) {
-  const sim::WorldScenario s = default_world();
+  const sim::Scenario s = default_world();
   for (auto _ : st) {
     st.PauseTiming();
     sim::World w(s);

@@ -3,20 +3,22 @@
 // (llvmpipe's rasteriser threads). Counters: triangles drawn per frame.
 #include <benchmark/benchmark.h>
 
+#include "sim/ground_truth.h"
 #include "sim/renderer.h"
+#include "sim/scenario.h"
 #include "sim/scenario_file.h"
 #include "sim/world.h"
 
 using namespace roverloop;
 
-static sim::WorldScenario default_world() {
+static sim::Scenario default_world() {
   const std::string path = std::string(ROVERLOOP_SOURCE_DIR) + "/scenarios/default.yaml";
-  return sim::read_scenario<sim::WorldScenario>(sim::load_layered(path, {}), path);
+  return sim::read_scenario<sim::Scenario>(sim::load_layered(path, {}), path);
 }
 
-// args: level of detail on/off, shadows on/off
+// args: lod_cell_px (0 = full detail everywhere, 8 = the default), shadows off/on
 static void BM_RenderFrame(benchmark::State& st) {
-  sim::WorldScenario s = default_world();
+  sim::Scenario s = default_world();
   if (st.range(0) >= 0) s.camera.lod_cell_px = static_cast<double>(st.range(0));
   if (!st.range(1)) s.camera.shadow_map_px = 0;
   sim::World w(s);
@@ -33,11 +35,32 @@ static void BM_RenderFrame(benchmark::State& st) {
 BENCHMARK(BM_RenderFrame)
     ->ArgNames({"lod", "shadows"})
     ->Args({0, 0})
-    ->Args({4, 0})
+    ->Args({0, 1})
     ->Args({8, 0})
-    ->Args({16, 0})
     ->Args({8, 1})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);
+
+// ground truth of one frame pair: flow with occlusion test, FOE, per-pixel TTC
+static void BM_GroundTruth(benchmark::State& st) {
+  const sim::Scenario s = default_world();
+  sim::World w(s);
+  sim::Renderer r(s.camera, w, 1);
+  const Eigen::Isometry3d X1 = w.rover().X_WB * sim::camera_in_body(s.camera);
+  const Eigen::Isometry3d X2 = X1 * Eigen::Translation3d(0, 0, 0.03);
+  sim::CameraImage a, b;
+  r.render(X1, w.rover().X_WB, a);
+  r.render(X2, w.rover().X_WB, b);
+  const cv::Mat rays = r.intrinsics().rays();
+  for (auto _ : st) {
+    const sim::FlowTruth f = sim::flow_truth(r.intrinsics(), rays, a, X1, b, X2);
+    const auto foe = sim::foe_truth(r.intrinsics(), X1, X2);
+    const cv::Mat ttc = sim::ttc_truth(rays, b, X1, X2, 1 / 7.0);
+    benchmark::DoNotOptimize(f.flow.data);
+    benchmark::DoNotOptimize(ttc.data);
+    benchmark::DoNotOptimize(foe);
+  }
+}
+BENCHMARK(BM_GroundTruth)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 BENCHMARK_MAIN();

@@ -1,0 +1,208 @@
+// Sweeps: Wilson intervals against known values, sweep files rejected before anything runs, and
+// end to end: --jobs 1 and 2 and shards merged give one summary; kill -9 then --resume loses and
+// doubles nothing; a crashing or hanging episode is recorded and the sweep completes.
+#include "tools/sweep.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "cli.h"
+#include "tools/input_error.h"
+
+namespace fs = std::filesystem;
+using roverloop::testing_cli::run;
+
+namespace {
+
+const std::string kPlain = std::string(ROVERLOOP_SOURCE_DIR) + "/scenarios/open_plain.yaml";
+
+fs::path dir(const std::string& name) {
+  const fs::path d =
+      fs::path(testing::TempDir()) / ("roverloop_sweep_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// 2 parameters x 3 values x 4 seeds; episodes of 2.5 s that succeed at the faster speeds
+fs::path small_spec(const fs::path& d, const std::string& extra = "") {
+  const fs::path p = d / "small.yaml";
+  std::ofstream(p) << "name: small\nscenarios: [" << kPlain << "]\n"
+                   << "grid:\n  rover.max_speed_mps: [0.1, 0.15, 0.2]\n"
+                   << "  nav.avoid.ttc_threshold_s: [2, 3, 4]\n"
+                   << "seeds: 0..3\n"
+                   << "set: [limits.max_time_s=2.5, goal.kind=distance, goal.distance_m=0.3,\n"
+                   << "      world.terrain.size_m=12, camera.shadow_map_px=0]\n"
+                   << extra;
+  return p;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+TEST(Wilson, MatchesKnownIntervals) {
+  const auto a = roverloop::wilson_interval(5, 10);
+  EXPECT_NEAR(a.low, 0.2366, 1e-4);
+  EXPECT_NEAR(a.high, 0.7634, 1e-4);
+  const auto b = roverloop::wilson_interval(0, 10);
+  EXPECT_NEAR(b.low, 0.0, 1e-12);
+  EXPECT_NEAR(b.high, 0.2775, 1e-4);
+  const auto c = roverloop::wilson_interval(10, 10);
+  EXPECT_NEAR(c.low, 0.7225, 1e-4);
+  EXPECT_NEAR(c.high, 1.0, 1e-12);
+  const auto d = roverloop::wilson_interval(50, 100);
+  EXPECT_NEAR(d.low, 0.4038, 1e-4);
+  EXPECT_NEAR(d.high, 0.5962, 1e-4);
+}
+
+TEST(SweepSpec, BadSweepFilesAreRejectedBeforeAnythingRuns) {
+  const fs::path d = dir("bad");
+  auto reject = [&](const std::string& body, const std::string& expect) {
+    const fs::path p = d / "s.yaml";
+    std::ofstream(p) << body;
+    try {
+      roverloop::load_sweep(p.string());
+      ADD_FAILURE() << "accepted: " << body;
+    } catch (const roverloop::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  };
+  const std::string head = "scenarios: [" + kPlain + "]\nseeds: 0..3\n";
+  reject(head + "grid:\n  nav.avoid.ttc_treshold_s: [2, 3]\n", "ttc_treshold_s");
+  reject(head + "grid: {}\n", "the grid is empty");
+  reject(head + "grid:\n  nav.avoid.ttc_threshold_s: []\n", "no values");
+  reject("scenarios: [" + kPlain + "]\nseeds: 5..2\ngrid:\n  nav.avoid.ttc_threshold_s: [2]\n",
+         "is not a range");
+  reject("scenarios: [/nonexistent.yaml]\nseeds: 0..1\ngrid:\n  nav.avoid.ttc_threshold_s: [2]\n",
+         "does not load");
+  reject(head + "grid:\n  nav.avoid.ttc_threshold_s: [-5]\n", "out of range");
+  reject(head + "grid:\n  nav.avoid.ttc_threshold_s: [2]\nsedes: 1\n", "unknown key 'sedes'");
+  // the CLI says so too and writes nothing
+  std::ofstream(d / "s.yaml") << head << "grid: {}\n";
+  auto [st, out] = run("sweep " + (d / "s.yaml").string() + " --out " + (d / "o").string());
+  EXPECT_EQ(st, 2) << out;
+  EXPECT_FALSE(fs::exists(d / "o"));
+}
+
+TEST(Sweep, JobsAndShardsGiveTheSameSummary) {
+  const fs::path d = dir("same");
+  const fs::path spec = small_spec(d);
+  auto [st, out] = run("sweep " + spec.string() + " --plan");
+  ASSERT_EQ(st, 0) << out;
+  EXPECT_NE(out.find("9 configurations x 4 seeds = 36 episodes"), std::string::npos) << out;
+  std::tie(st, out) = run("sweep " + spec.string() + " --jobs 1 --out " + (d / "j1").string());
+  ASSERT_EQ(st, 0) << out;
+  std::tie(st, out) = run("sweep " + spec.string() + " --jobs 2 --out " + (d / "j2").string());
+  ASSERT_EQ(st, 0) << out;
+  for (int i = 0; i < 2; ++i) {
+    std::tie(st, out) = run("sweep " + spec.string() + " --jobs 2 --shard " + std::to_string(i) +
+                            "/2 --out " + (d / ("shard" + std::to_string(i))).string());
+    ASSERT_EQ(st, 0) << out;
+  }
+  std::tie(st, out) = run("sweep merge " + (d / "shard0").string() + " " + (d / "shard1").string() +
+                          " --out " + (d / "merged").string());
+  ASSERT_EQ(st, 0) << out;
+  const std::string j1 = slurp(d / "j1" / "summary.csv");
+  EXPECT_EQ(std::count(j1.begin(), j1.end(), '\n'), 10);  // header + 9 configurations
+  EXPECT_NE(j1.find(",4,"), std::string::npos);
+  EXPECT_EQ(slurp(d / "j2" / "summary.csv"), j1);
+  EXPECT_EQ(slurp(d / "merged" / "summary.csv"), j1);
+  // the outcomes are mixed, so equality means something
+  EXPECT_NE(j1.find(",1.0000,"), std::string::npos) << j1;
+  EXPECT_NE(j1.find(",0.0000,"), std::string::npos) << j1;
+  // a shard of another sweep file is rejected
+  const fs::path other = d / "other";
+  fs::create_directories(other);
+  std::ofstream(other / "x.yaml") << slurp(spec) << "# changed\n";
+  std::tie(st, out) = run("sweep " + (other / "x.yaml").string() + " --shard 1/2 --jobs 2 --out " +
+                          (d / "othershard").string());
+  ASSERT_EQ(st, 0) << out;
+  std::tie(st, out) = run("sweep merge " + (d / "shard0").string() + " " +
+                          (d / "othershard").string() + " --out " + (d / "bad").string());
+  EXPECT_EQ(st, 2) << out;
+  EXPECT_NE(out.find("another sweep file"), std::string::npos) << out;
+}
+
+TEST(Sweep, KillNineThenResumeLosesAndDoublesNothing) {
+  const fs::path d = dir("resume");
+  const fs::path spec = small_spec(d);
+  auto [st, out] = run("sweep " + spec.string() + " --jobs 2 --out " + (d / "full").string());
+  ASSERT_EQ(st, 0) << out;
+  const fs::path part = d / "part";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string o = part.string(), s = spec.string();
+    freopen("/dev/null", "w", stderr);
+    freopen("/dev/null", "w", stdout);
+    execl(ROVERLOOP_BINARY, ROVERLOOP_BINARY, "sweep", s.c_str(), "--jobs", "2", "--out", o.c_str(),
+          nullptr);
+    _exit(127);
+  }
+  auto lines = [&] {
+    std::ifstream in(part / "episodes.jsonl");
+    int n = 0;
+    for (std::string l; std::getline(in, l);) ++n;
+    return n;
+  };
+  for (int i = 0; i < 600 && lines() < 8; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const int before = lines();
+  ASSERT_GE(before, 8);
+  ASSERT_LT(before, 36) << "the sweep finished before the kill; the test needs it unfinished";
+  std::tie(st, out) = run("sweep " + spec.string() + " --jobs 2 --out " + part.string());
+  EXPECT_EQ(st, 2) << "without --resume an unfinished sweep is not overwritten: " << out;
+  std::tie(st, out) = run("sweep " + spec.string() + " --jobs 2 --resume --out " + part.string());
+  ASSERT_EQ(st, 0) << out;
+  EXPECT_EQ(slurp(part / "summary.csv"), slurp(d / "full" / "summary.csv"));
+  std::ifstream in(part / "episodes.jsonl");
+  std::set<std::string> keys;
+  int n = 0;
+  for (std::string l; std::getline(in, l); ++n) keys.insert(nlohmann::json::parse(l)["key"]);
+  EXPECT_EQ(n, 36);
+  EXPECT_EQ(keys.size(), 36u);
+}
+
+TEST(Sweep, ACrashingOrHangingEpisodeIsRecordedAndTheSweepCompletes) {
+  const fs::path d = dir("isolation");
+  const fs::path spec = small_spec(d, "timeout_s: 5\n");
+  setenv("ROVERLOOP_TEST_CRASH_SEED", "1", 1);
+  setenv("ROVERLOOP_TEST_HANG_SEED", "2", 1);
+  auto [st, out] = run("sweep " + spec.string() + " --jobs 2 --out " + (d / "o2").string());
+  unsetenv("ROVERLOOP_TEST_CRASH_SEED");
+  unsetenv("ROVERLOOP_TEST_HANG_SEED");
+  ASSERT_EQ(st, 0) << out;
+  std::ifstream in(d / "o2" / "episodes.jsonl");
+  int crash = 0, hang = 0, n = 0;
+  for (std::string l; std::getline(in, l); ++n) {
+    const nlohmann::json r = nlohmann::json::parse(l);
+    if (r["seed"] == 1) {
+      EXPECT_EQ(r["outcome"], "crash") << l;
+      crash += r["outcome"] == "crash";
+    }
+    if (r["seed"] == 2) {
+      EXPECT_EQ(r["outcome"], "hang") << l;
+      hang += r["outcome"] == "hang";
+    }
+  }
+  EXPECT_EQ(n, 36);
+  EXPECT_EQ(crash, 9);
+  EXPECT_EQ(hang, 9);
+  EXPECT_NE(slurp(d / "o2" / "summary.csv").find(",0.5000,"), std::string::npos)
+      << "other outcomes (crash, hang): 2 of the 4 seeds of each configuration";
+}
+
+}  // namespace

@@ -1,0 +1,291 @@
+#include "tools/sweep.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "sim/scenario_file.h"
+#include "tools/input_error.h"
+#include "tools/scenario_io.h"
+
+namespace roverloop {
+namespace fs = std::filesystem;
+
+std::string SweepEpisode::key() const {
+  char b[32];
+  std::snprintf(b, sizeof b, "c%04d-s%04d", config, seed);
+  return b;
+}
+
+std::vector<SweepEpisode> SweepSpec::episodes() const {
+  std::vector<SweepEpisode> v;
+  for (const SweepConfig& c : configs)
+    for (int s : seeds) v.push_back({static_cast<int>(v.size()), c.id, s});
+  return v;
+}
+
+std::vector<int> parse_seeds(const std::string& text, const std::string& where) {
+  const size_t dots = text.find("..");
+  if (dots == std::string::npos)
+    throw InputError(where + ": seeds must be A..B (integers, A <= B) or a list of integers");
+  try {
+    size_t ua = 0, ub = 0;
+    const std::string a = text.substr(0, dots), b = text.substr(dots + 2);
+    const long lo = std::stol(a, &ua), hi = std::stol(b, &ub);
+    if (ua != a.size() || ub != b.size() || lo < 0 || hi < lo || hi > 2147483647 ||
+        hi - lo >= 1000000)
+      throw std::invalid_argument("range");
+    std::vector<int> v;
+    for (long i = lo; i <= hi; ++i) v.push_back(static_cast<int>(i));
+    return v;
+  } catch (const std::exception&) {
+    throw InputError(where + ": seeds '" + text +
+                     "' is not a range: write A..B with 0 <= A <= B (at most 10^6 seeds)");
+  }
+}
+
+Wilson wilson_interval(int s, int n, double z) {
+  if (n <= 0) return {0, 1};
+  const double p = static_cast<double>(s) / n, z2 = z * z;
+  const double denom = 1 + z2 / n;
+  const double centre = (p + z2 / (2 * n)) / denom;
+  const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / denom;
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+namespace {
+
+std::string scalar_text(const YAML::Node& n) { return n.IsScalar() ? n.Scalar() : ""; }
+
+// the values of one axis: a YAML list of scalars
+std::vector<std::string> axis_values(const YAML::Node& n, const std::string& file,
+                                     const std::string& path) {
+  std::vector<std::string> v;
+  if (!n.IsSequence())
+    throw InputError(sim::where(file, n) + ": " + path + " needs a list of values, e.g. [1, 2, 3]");
+  for (const YAML::Node& x : n) {
+    if (!x.IsScalar())
+      throw InputError(sim::where(file, x) + ": " + path + ": each value must be a number or word");
+    v.push_back(x.Scalar());
+  }
+  if (v.empty())
+    throw InputError(sim::where(file, n) + ": " + path + " has no values: the grid is empty");
+  return v;
+}
+
+}  // namespace
+
+SweepSpec load_sweep(const std::string& path) {
+  SweepSpec spec;
+  spec.file = path;
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read the sweep file");
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  uint64_t h = 1469598103934665603ull;
+  for (char c : text) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  spec.hash = hex;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (!root.IsMap()) throw InputError(path + ": a sweep file is a YAML mapping");
+  const std::set<std::string> known = {"name",  "scenarios", "grid",     "zip",
+                                       "seeds", "set",       "timeout_s"};
+  for (const auto& kv : root)
+    if (!known.count(kv.first.Scalar()))
+      throw InputError(sim::where(path, kv.first) + ": unknown key '" + kv.first.Scalar() +
+                       "'; allowed: name, scenarios, grid, zip, seeds, set, timeout_s");
+  spec.name = root["name"] ? scalar_text(root["name"]) : fs::path(path).stem().string();
+  if (root["timeout_s"]) spec.timeout_s = root["timeout_s"].as<double>();
+  if (root["set"])
+    for (const YAML::Node& s : root["set"]) spec.set.push_back(s.Scalar());
+
+  std::vector<std::string> scenarios;
+  if (!root["scenarios"] || !root["scenarios"].IsSequence() || root["scenarios"].size() == 0)
+    throw InputError(path + ": 'scenarios' must list one or more scenario files");
+  for (const YAML::Node& s : root["scenarios"]) {
+    fs::path p = s.Scalar();
+    if (p.is_relative()) p = fs::path(path).parent_path() / p;
+    scenarios.push_back(p.lexically_normal().string());
+  }
+  if (!root["seeds"]) throw InputError(path + ": 'seeds' is required, e.g. seeds: 0..99");
+  if (root["seeds"].IsSequence()) {
+    for (const YAML::Node& s : root["seeds"]) spec.seeds.push_back(s.as<int>());
+    if (spec.seeds.empty()) throw InputError(sim::where(path, root["seeds"]) + ": no seeds");
+  } else {
+    spec.seeds = parse_seeds(root["seeds"].Scalar(), sim::where(path, root["seeds"]));
+  }
+
+  // the combinations: grid axes (product) then zip groups (paired values, product with the rest)
+  std::vector<std::vector<std::pair<std::string, std::string>>> combos{{}};
+  auto product = [&](const std::vector<std::vector<std::pair<std::string, std::string>>>& axis) {
+    std::vector<std::vector<std::pair<std::string, std::string>>> next;
+    for (const auto& c : combos)
+      for (const auto& a : axis) {
+        next.push_back(c);
+        next.back().insert(next.back().end(), a.begin(), a.end());
+      }
+    combos = next;
+  };
+  const YAML::Node grid = root["grid"];
+  if (grid && !grid.IsMap())
+    throw InputError(sim::where(path, grid) + ": grid maps paths to lists");
+  if (grid)
+    for (const auto& kv : grid) {
+      const std::string p = kv.first.Scalar();
+      std::vector<std::vector<std::pair<std::string, std::string>>> axis;
+      for (const std::string& v : axis_values(kv.second, path, p)) axis.push_back({{p, v}});
+      spec.axes.push_back(p);
+      product(axis);
+    }
+  if (root["zip"])
+    for (const YAML::Node& group : root["zip"]) {
+      size_t len = 0;
+      std::vector<std::pair<std::string, std::vector<std::string>>> cols;
+      for (const auto& kv : group) {
+        cols.push_back({kv.first.Scalar(), axis_values(kv.second, path, kv.first.Scalar())});
+        if (len && cols.back().second.size() != len)
+          throw InputError(sim::where(path, kv.second) + ": zipped lists must have one length");
+        len = cols.back().second.size();
+        spec.axes.push_back(kv.first.Scalar());
+      }
+      std::vector<std::vector<std::pair<std::string, std::string>>> axis(len);
+      for (size_t i = 0; i < len; ++i)
+        for (const auto& [p, vals] : cols) axis[i].push_back({p, vals[i]});
+      if (!axis.empty()) product(axis);
+    }
+  if (spec.axes.empty())
+    throw InputError(path + ": the grid is empty: give grid: {path.to.field: [v1, v2]} (or zip)");
+
+  // every configuration must load: unknown paths and bad values are found now
+  for (const std::string& sc : scenarios)
+    for (const auto& c : combos) {
+      std::vector<std::string> set = spec.set;
+      for (const auto& [p, v] : c) set.push_back(p + "=" + v);
+      sim::Scenario s;
+      try {
+        s = load_scenario(sc, set, true);
+      } catch (const InputError& e) {
+        throw InputError(path + ": configuration " + std::to_string(spec.configs.size()) +
+                         " does not load: " + e.what());
+      }
+      spec.max_time_s = std::max(spec.max_time_s, s.limits.max_time_s);
+      spec.configs.push_back({static_cast<int>(spec.configs.size()), sc, c});
+    }
+  return spec;
+}
+
+namespace {
+
+struct Row {
+  int n = 0, success = 0, collision = 0, timeout = 0, stuck = 0, other = 0;
+  double distance = 0, speed = 0, path_ratio = 0;
+  int speed_n = 0;
+};
+
+std::vector<Row> rows(const SweepSpec& spec, const std::vector<nlohmann::json>& records) {
+  std::vector<Row> r(spec.configs.size());
+  // records sorted by episode index: sums in one order whatever the order of completion
+  std::vector<const nlohmann::json*> sorted;
+  for (const auto& j : records) sorted.push_back(&j);
+  std::sort(sorted.begin(), sorted.end(), [](const nlohmann::json* a, const nlohmann::json* b) {
+    return (*a)["index"].get<int>() < (*b)["index"].get<int>();
+  });
+  for (const nlohmann::json* j : sorted) {
+    Row& x = r.at(static_cast<size_t>((*j)["config"].get<int>()));
+    const std::string o = (*j)["outcome"];
+    ++x.n;
+    x.success += o == "success";
+    x.collision += o == "collision";
+    x.timeout += o == "timeout";
+    x.stuck += o == "stuck";
+    x.other += o != "success" && o != "collision" && o != "timeout" && o != "stuck";
+    if (j->contains("metrics") && (*j)["metrics"].is_object()) {
+      const auto& m = (*j)["metrics"];
+      x.distance += m["distance_m"].get<double>();
+      x.speed += m["speed_m_per_h"].get<double>();
+      x.path_ratio += m["path_ratio"].get<double>();
+      ++x.speed_n;
+    }
+  }
+  return r;
+}
+
+std::string fmt(double v, int prec) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+}  // namespace
+
+std::string summary_csv(const SweepSpec& spec, const std::vector<nlohmann::json>& records) {
+  std::ostringstream o;
+  o << "config,scenario";
+  for (const std::string& a : spec.axes) o << ',' << a;
+  o << ",episodes,success_rate,success_low95,success_high95,collision_rate,timeout_rate,"
+       "stuck_rate,other_rate,distance_between_collisions_m,mean_speed_m_per_h,mean_path_ratio\n";
+  const std::vector<Row> r = rows(spec, records);
+  for (const SweepConfig& c : spec.configs) {
+    const Row& x = r[static_cast<size_t>(c.id)];
+    o << c.id << ',' << fs::path(c.scenario).stem().string();
+    for (const std::string& a : spec.axes) {
+      std::string v;
+      for (const auto& [p, val] : c.params)
+        if (p == a) v = val;
+      o << ',' << v;
+    }
+    const double n = std::max(1, x.n);
+    const Wilson w = wilson_interval(x.success, x.n);
+    o << ',' << x.n << ',' << fmt(x.success / n, 4) << ',' << fmt(w.low, 4) << ',' << fmt(w.high, 4)
+      << ',' << fmt(x.collision / n, 4) << ',' << fmt(x.timeout / n, 4) << ','
+      << fmt(x.stuck / n, 4) << ',' << fmt(x.other / n, 4) << ','
+      << (x.collision ? fmt(x.distance / x.collision, 3) : "") << ','
+      << (x.speed_n ? fmt(x.speed / x.speed_n, 1) : "") << ','
+      << (x.speed_n ? fmt(x.path_ratio / x.speed_n, 3) : "") << '\n';
+  }
+  return o.str();
+}
+
+std::string summary_table(const SweepSpec& spec, const std::vector<nlohmann::json>& records) {
+  std::ostringstream o;
+  const std::vector<Row> r = rows(spec, records);
+  char line[512];
+  std::snprintf(line, sizeof line, "%-4s %-52s %5s %-22s %6s %6s %6s %6s %9s %8s\n", "cfg",
+                "parameters", "n", "success (95 % CI)", "coll", "tmout", "stuck", "other", "m/coll",
+                "m/h");
+  o << line;
+  for (const SweepConfig& c : spec.configs) {
+    const Row& x = r[static_cast<size_t>(c.id)];
+    std::string params = fs::path(c.scenario).stem().string();
+    for (const auto& [p, v] : c.params) {
+      params.append(" ").append(p, p.rfind('.') + 1, std::string::npos);
+      params.append("=").append(v);
+    }
+    const double n = std::max(1, x.n);
+    const Wilson w = wilson_interval(x.success, x.n);
+    char ci[64];
+    std::snprintf(ci, sizeof ci, "%3.0f %% [%3.0f, %3.0f]", 100 * x.success / n, 100 * w.low,
+                  100 * w.high);
+    std::snprintf(line, sizeof line,
+                  "%-4d %-52.52s %5d %-22s %5.0f%% %5.0f%% %5.0f%% %5.0f%% %9s %8s\n", c.id,
+                  params.c_str(), x.n, ci, 100 * x.collision / n, 100 * x.timeout / n,
+                  100 * x.stuck / n, 100 * x.other / n,
+                  x.collision ? fmt(x.distance / x.collision, 1).c_str() : "-",
+                  x.speed_n ? fmt(x.speed / x.speed_n, 0).c_str() : "-");
+    o << line;
+  }
+  return o.str();
+}
+
+}  // namespace roverloop

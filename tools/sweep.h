@@ -1,0 +1,57 @@
+// Parameter sweeps: a sweep file names base scenarios, a grid of dotted parameter paths (and
+// optional zipped axes) and seeds; every (configuration, seed) is one episode, run isolated in
+// its own `roverloop run` process. Results are appended durably to episodes.jsonl; a summary per
+// configuration gives the success rate with its 95 % Wilson interval.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace roverloop {
+
+struct SweepConfig {  // one combination of parameters on one base scenario
+  int id = 0;
+  std::string scenario;                                     // file path
+  std::vector<std::pair<std::string, std::string>> params;  // path, value (the swept ones)
+};
+
+struct SweepEpisode {
+  int index = 0;  // position in the full, deterministic episode order
+  int config = 0;
+  int seed = 0;
+  std::string key() const;  // "c0003-s0012"
+};
+
+struct SweepSpec {
+  std::string file, name, hash;  // hash of the spec's text (identity for resume and merge)
+  std::vector<std::string> set;  // fixed overrides for every episode
+  std::vector<SweepConfig> configs;
+  std::vector<int> seeds;
+  std::vector<std::string> axes;  // swept parameter paths, grid first, in file order
+  double timeout_s = 600;
+  double max_time_s = 0;  // the longest episode limit over the configurations (for --plan)
+  std::vector<SweepEpisode> episodes() const;
+};
+
+// Reads and validates the sweep file: unknown keys, an empty grid, a bad seed range, a
+// parameter path the scenarios do not have or a scenario that fails to load are InputErrors
+// naming the file and the fix. Every configuration is loaded once here, before anything runs.
+SweepSpec load_sweep(const std::string& path);
+
+// "A..B" or a YAML list of integers.
+std::vector<int> parse_seeds(const std::string& text, const std::string& where);
+
+struct Wilson {
+  double low, high;
+};
+Wilson wilson_interval(int successes, int n, double z = 1.959963984540054);
+
+// The per-configuration summary of the episode records (one JSON object per episode), as CSV
+// rows in configuration order; identical for the same records in any order.
+std::string summary_csv(const SweepSpec& spec, const std::vector<nlohmann::json>& records);
+// The same as a table for the terminal.
+std::string summary_table(const SweepSpec& spec, const std::vector<nlohmann::json>& records);
+
+}  // namespace roverloop

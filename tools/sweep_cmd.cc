@@ -1,0 +1,300 @@
+// `roverloop sweep SPEC --out DIR`: obstacle-avoidance success rates across parameters.
+// `roverloop sweep merge DIR... --out DIR`: one summary from the shards of one sweep.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <thread>
+
+#include "tools/commands.h"
+#include "tools/episode_io.h"
+#include "tools/input_error.h"
+#include "tools/subprocess.h"
+#include "tools/sweep.h"
+
+namespace roverloop {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct SweepOptions {
+  std::string spec;
+  std::string out;
+  int jobs = 0;
+  bool resume = false, plan = false;
+  std::string shard = "0/1";
+  double memory_limit_mb = 4096;
+  std::vector<std::string> merge_dirs;
+};
+
+std::pair<int, int> parse_shard(const std::string& s) {
+  int i = -1, n = -1;
+  char slash = 0;
+  std::istringstream in(s);
+  in >> i >> slash >> n;
+  if (!in || slash != '/' || n < 1 || i < 0 || i >= n || !in.eof())
+    throw InputError("--shard " + s + ": give I/N with 0 <= I < N, e.g. --shard 3/8");
+  return {i, n};
+}
+
+// The complete records of episodes.jsonl; a torn last line (a kill during a write) is cut off.
+std::vector<nlohmann::json> read_records(const fs::path& p, bool repair) {
+  std::vector<nlohmann::json> v;
+  std::ifstream in(p, std::ios::binary);
+  if (!in) return v;
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  in.close();
+  const size_t end = text.rfind('\n');
+  const size_t keep = end == std::string::npos ? 0 : end + 1;
+  if (keep < text.size() && repair) fs::resize_file(p, keep);
+  std::istringstream lines(text.substr(0, keep));
+  for (std::string l; std::getline(lines, l);)
+    if (!l.empty()) v.push_back(nlohmann::json::parse(l));
+  return v;
+}
+
+// Appends one line and makes it durable before the next episode counts as done.
+void append_durably(const fs::path& p, const nlohmann::json& j) {
+  const std::string line = j.dump() + "\n";
+  const int fd = open(p.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd < 0) throw InputError(p.string() + ": cannot append");
+  const bool ok = write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size());
+  fsync(fd);
+  close(fd);
+  if (!ok) throw InputError(p.string() + ": write failed (disk full?)");
+}
+
+std::string python() { return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }
+
+void finish(const SweepSpec& spec, const fs::path& dir, const std::vector<nlohmann::json>& recs) {
+  std::ofstream(dir / "summary.csv") << summary_csv(spec, recs);
+  std::cout << summary_table(spec, recs);
+  const std::string script = std::string(ROVERLOOP_SOURCE_DIR) + "/tools/sweep_plot.py";
+  const std::string cmd =
+      python() + " " + script + " " + (dir / "summary.csv").string() + " " + dir.string() + " 2>&1";
+  const int st = std::system(cmd.c_str());
+  std::printf("wrote %s/summary.csv%s\n", dir.c_str(),
+              st == 0 ? ", success_rate.png, outcomes.png"
+                      : " (no plots: python3-matplotlib is missing; apt-get install "
+                        "python3-matplotlib)");
+}
+
+int run_sweep(const SweepOptions& o) {
+  const SweepSpec spec = load_sweep(o.spec);
+  const auto [shard, shards] = parse_shard(o.shard);
+  const std::vector<SweepEpisode> all = spec.episodes();
+  std::vector<SweepEpisode> mine;
+  for (const SweepEpisode& e : all)
+    if (e.index % shards == shard) mine.push_back(e);
+  const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
+  // closed loop on this machine: ~10x real time per core (README, benchmarks)
+  const double est_s = static_cast<double>(mine.size()) * spec.max_time_s / 10.0 / jobs;
+  if (o.plan) {
+    std::printf("sweep %s (%s): %zu configurations x %zu seeds = %zu episodes", spec.name.c_str(),
+                spec.hash.c_str(), spec.configs.size(), spec.seeds.size(), all.size());
+    if (shards > 1) std::printf(", shard %d/%d: %zu", shard, shards, mine.size());
+    std::printf(
+        "\nat most %.0f s per episode of simulated time; estimate <= %.1f min with %d jobs "
+        "at ~10x real time per core (episodes that end early take less)\n",
+        spec.max_time_s, est_s / 60, jobs);
+    return 0;
+  }
+  if (o.out.empty()) throw InputError("--out DIR is required (where episodes.jsonl goes)");
+  const fs::path dir(o.out);
+  const fs::path meta = dir / "sweep.json", log = dir / "episodes.jsonl";
+  const nlohmann::json identity = {{"name", spec.name}, {"file", fs::absolute(spec.file).string()},
+                                   {"hash", spec.hash}, {"shard", shard},
+                                   {"shards", shards},  {"episodes", all.size()}};
+  if (fs::exists(meta)) {
+    std::ifstream in(meta);
+    const nlohmann::json old = nlohmann::json::parse(in);
+    if (old["hash"] != spec.hash || old["shard"] != shard || old["shards"] != shards)
+      throw InputError(o.out + " holds another sweep or shard (" + old["file"].get<std::string>() +
+                       ", shard " + std::to_string(old["shard"].get<int>()) + "/" +
+                       std::to_string(old["shards"].get<int>()) + "); choose another --out");
+    if (!o.resume && fs::exists(log) && fs::file_size(log) > 0)
+      throw InputError(o.out +
+                       " already has results: add --resume to finish it, or choose "
+                       "another --out");
+  }
+  std::error_code ec;
+  fs::create_directories(dir / "episodes", ec);
+  if (ec) throw InputError(o.out + ": cannot create the output folder");
+  write_json(meta.string(), identity);
+
+  std::vector<nlohmann::json> records = read_records(log, true);
+  std::map<std::string, bool> done;
+  for (const auto& r : records) done[r["key"]] = true;
+  std::vector<SweepEpisode> todo;
+  for (const SweepEpisode& e : mine)
+    if (!done.count(e.key())) todo.push_back(e);
+  std::fprintf(stderr, "sweep %s: %zu episodes in this shard, %zu done, %zu to run, %d at a time\n",
+               spec.name.c_str(), mine.size(), mine.size() - todo.size(), todo.size(), jobs);
+
+  std::vector<Job> list;
+  for (const SweepEpisode& e : todo) {
+    const SweepConfig& c = spec.configs[static_cast<size_t>(e.config)];
+    const fs::path edir = dir / "episodes" / e.key();
+    fs::create_directories(edir, ec);
+    Job j;
+    j.argv = {self_path(), "run", c.scenario, "--no-video", "-q", "--out", edir.string()};
+    for (const std::string& s : spec.set) j.argv.insert(j.argv.end(), {"--set", s});
+    for (const auto& [p, v] : c.params) j.argv.insert(j.argv.end(), {"--set", p + "=" + v});
+    j.argv.insert(j.argv.end(), {"--set", "seed=" + std::to_string(e.seed)});
+    j.stdout_path = (edir / "stdout.txt").string();
+    j.stderr_path = (edir / "stderr.txt").string();
+    j.timeout_s = spec.timeout_s;
+    j.memory_limit_mb = o.memory_limit_mb;
+    list.push_back(j);
+  }
+  const bool tty = isatty(fileno(stderr));
+  const auto t0 = std::chrono::steady_clock::now();
+  size_t finished = 0, successes = 0;
+  for (const auto& r : records) successes += r["outcome"] == "success";
+  run_jobs(list, jobs, [&](size_t i, const ProcessResult& pr) {
+    const SweepEpisode& e = todo[i];
+    const SweepConfig& c = spec.configs[static_cast<size_t>(e.config)];
+    nlohmann::json rec = {{"index", e.index}, {"key", e.key()},         {"config", e.config},
+                          {"seed", e.seed},   {"scenario", c.scenario}, {"wall_s", pr.wall_s}};
+    nlohmann::json params = nlohmann::json::object();
+    for (const auto& [p, v] : c.params) params[p] = v;
+    rec["params"] = params;
+    const fs::path edir = dir / "episodes" / e.key();
+    auto tail = [&] {
+      std::ifstream in(edir / "stderr.txt");
+      std::string t((std::istreambuf_iterator<char>(in)), {});
+      return t.size() > 2000 ? t.substr(t.size() - 2000) : t;
+    };
+    if (pr.timed_out) {
+      rec["outcome"] = "hang";
+      rec["cause"] =
+          "no result within the wall-time limit of " + std::to_string(spec.timeout_s) + " s";
+    } else if (pr.signal) {
+      rec["outcome"] = "crash";
+      rec["cause"] = "killed by signal " + std::to_string(pr.signal);
+      rec["stderr"] = tail();
+    } else if (pr.exit_code != 0) {
+      rec["outcome"] = "error";
+      rec["cause"] = "exit code " + std::to_string(pr.exit_code);
+      rec["stderr"] = tail();
+    } else {
+      try {
+        std::ifstream in(edir / "summary.json");
+        const nlohmann::json s = nlohmann::json::parse(in);
+        rec["outcome"] = s["outcome"];
+        rec["cause"] = s["cause"];
+        rec["metrics"] = s["metrics"];
+      } catch (const std::exception& ex) {
+        rec["outcome"] = "error";
+        rec["cause"] = std::string("unreadable summary.json: ") + ex.what();
+      }
+    }
+    append_durably(log, rec);
+    records.push_back(rec);
+    ++finished;
+    successes += rec["outcome"] == "success";
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double eta = el / finished * static_cast<double>(todo.size() - finished);
+    const size_t total_done = records.size();
+    const double rate = 100.0 * successes / std::max<size_t>(1, total_done);
+    if (tty) {
+      const int width = 30,
+                fill = static_cast<int>(width * total_done / std::max<size_t>(1, mine.size()));
+      std::fprintf(stderr, "\r[%s%s] %zu/%zu  success %.0f %%  ETA %.0f s   ",
+                   std::string(static_cast<size_t>(fill), '#').c_str(),
+                   std::string(static_cast<size_t>(width - fill), '.').c_str(), total_done,
+                   mine.size(), rate, eta);
+    } else {
+      std::fprintf(stderr, "sweep: %zu/%zu done, success %.0f %%, ETA %.0f s\n", total_done,
+                   mine.size(), rate, eta);
+    }
+  });
+  if (tty) std::fprintf(stderr, "\n");
+  finish(spec, dir, records);
+  return 0;
+}
+
+int run_merge(const SweepOptions& o) {
+  if (o.merge_dirs.empty()) throw InputError("sweep merge: give the shard folders");
+  if (o.out.empty()) throw InputError("sweep merge: --out DIR is required");
+  std::string file, hash;
+  std::map<int, nlohmann::json> by_index;
+  std::set<int> shards_seen;
+  int shards = 0;
+  for (const std::string& d : o.merge_dirs) {
+    std::ifstream in(fs::path(d) / "sweep.json");
+    if (!in) throw InputError(d + ": no sweep.json here; is it a sweep's --out folder?");
+    const nlohmann::json m = nlohmann::json::parse(in);
+    if (hash.empty()) {
+      hash = m["hash"];
+      file = m["file"];
+      shards = m["shards"];
+    } else if (m["hash"] != hash) {
+      throw InputError(d + " is a shard of another sweep file (" + m["file"].get<std::string>() +
+                       ", hash " + m["hash"].get<std::string>() + " != " + hash + ")");
+    }
+    shards_seen.insert(m["shard"].get<int>());
+    for (const nlohmann::json& r : read_records(fs::path(d) / "episodes.jsonl", false))
+      by_index[r["index"].get<int>()] = r;
+  }
+  const SweepSpec spec = load_sweep(file);
+  if (spec.hash != hash)
+    throw InputError(file + " has changed since the shards ran (hash " + spec.hash + " != " + hash +
+                     ")");
+  const size_t total = spec.episodes().size();
+  if (by_index.size() != total)
+    std::fprintf(stderr, "sweep merge: %zu of %zu episodes present (%zu shards of %d given)\n",
+                 by_index.size(), total, shards_seen.size(), shards);
+  const fs::path dir(o.out);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  std::vector<nlohmann::json> records;
+  {
+    std::ofstream out(dir / "episodes.jsonl");
+    for (const auto& [i, r] : by_index) {
+      out << r.dump() << '\n';
+      records.push_back(r);
+    }
+  }
+  write_json((dir / "sweep.json").string(), {{"name", spec.name},
+                                             {"file", file},
+                                             {"hash", hash},
+                                             {"merged_from", o.merge_dirs},
+                                             {"episodes", total}});
+  finish(spec, dir, records);
+  return by_index.size() == total ? 0 : 1;
+}
+
+}  // namespace
+
+void add_sweep_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<SweepOptions>();
+  CLI::App* c = app.add_subcommand(
+      "sweep", "Run a parameter sweep (isolated episodes, durable results, Wilson intervals)");
+  c->add_option("spec", o->spec, "sweep file (YAML)");
+  c->add_option("--out", o->out, "output folder: episodes.jsonl, summary.csv, plots");
+  c->add_option("-j,--jobs", o->jobs, "episodes at once (default: all cores)");
+  c->add_flag("--resume", o->resume, "run only the episodes missing from --out");
+  c->add_flag("--plan", o->plan, "print the number of episodes and a time estimate, run nothing");
+  c->add_option("--shard", o->shard, "run the I-th of N deterministic slices: I/N")
+      ->capture_default_str();
+  c->add_option("--memory-limit-mb", o->memory_limit_mb,
+                "address-space limit per episode (0 = none)")
+      ->capture_default_str();
+  CLI::App* m = c->add_subcommand("merge", "Merge the output folders of a sweep's shards");
+  m->add_option("dirs", o->merge_dirs, "shard output folders")->required();
+  m->add_option("--out", o->out, "merged output folder")->required();
+  m->callback([o, &exit_code] { exit_code = run_merge(*o); });
+  c->callback([o, c, m, &exit_code] {
+    if (m->parsed()) return;
+    if (o->spec.empty()) throw InputError("sweep: give a sweep file (see scenarios/sweeps/)");
+    exit_code = run_sweep(*o);
+  });
+}
+
+}  // namespace roverloop
