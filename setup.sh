@@ -10,7 +10,8 @@ packages=(
   build-essential cmake ninja-build ccache pkg-config git
   libopencv-dev libeigen3-dev libbullet-dev libosmesa6-dev libassimp-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
-  ffmpeg python3 python3-numpy python3-matplotlib
+  ffmpeg python3 python3-numpy python3-matplotlib python3-opencv
+  munge slurmctld slurmd slurm-client
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -58,3 +58,11 @@ if(ROVERLOOP_BENCHMARKS)
   roverloop_bench(physics roverloop::sim)
   roverloop_bench(render roverloop::sim)
 endif()
+
+# the Slurm recipe for real: single-node Slurm on localhost, a job array of shards, a merge
+# (skipped, with the reason, when Slurm cannot start here)
+add_test(NAME slurm_sweep
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep_test.sh $<TARGET_FILE:roverloop>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/slurm/tiny_sweep.yaml)
+set_tests_properties(slurm_sweep PROPERTIES LABELS scenario SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+                     TIMEOUT 1200 ENVIRONMENT "DISPLAY=;LP_NUM_THREADS=1")
