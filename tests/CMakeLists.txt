@@ -66,3 +66,12 @@ add_test(NAME slurm_sweep
                  ${CMAKE_CURRENT_SOURCE_DIR}/slurm/tiny_sweep.yaml)
 set_tests_properties(slurm_sweep PROPERTIES LABELS scenario SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
                      TIMEOUT 1200 ENVIRONMENT "DISPLAY=;LP_NUM_THREADS=1")
+
+# the README's Python example reads a recorded sequence (OpenCV and NumPy from Debian)
+find_program(SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(SYSTEM_PYTHON3)
+  add_test(NAME python_example
+           COMMAND bash -c "$<TARGET_FILE:roverloop> record ${PROJECT_SOURCE_DIR}/scenarios/rock_ahead.yaml --frames 3 --no-video --out ${CMAKE_BINARY_DIR}/python_example > /dev/null && ${SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/examples/load_sequence.py ${CMAKE_BINARY_DIR}/python_example 2")
+  set_tests_properties(python_example PROPERTIES LABELS cli ENVIRONMENT "DISPLAY="
+                       PASS_REGULAR_EXPRESSION "rocks in view 1 ")
+endif()

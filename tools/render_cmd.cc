@@ -38,7 +38,9 @@ int run_render(const RenderOptions& o) {
     throw InputError(o.scenario + ": " + e.what());
   }
   std::printf("GL: %s\n", cam->gl_info().c_str());
-  SequenceWriter seq(o.out, cam->intrinsics(), {});
+  SequenceOptions so;
+  so.expected_frames = o.frames;
+  SequenceWriter seq(o.out, cam->intrinsics(), so);
   const Eigen::Isometry3d X_BC = sim::camera_in_body(sc.camera);
   const int ticks_per_frame =
       std::max(1, static_cast<int>(std::lround(sc.physics.rate_hz / sc.camera.fps)));

@@ -102,7 +102,10 @@ void SequenceWriter::add(double t_s, const sim::CameraImage& img, const Eigen::I
                 q.y(), q.z(), q.w());
   poses_ << line;
 
-  const bool sheet_row = sheet_.size() < 4;
+  // contact sheet rows: frames 0, 1, the middle and the last expected one (or the first four)
+  const int n = o_.expected_frames;
+  const bool sheet_row =
+      n >= 4 ? (f == 0 || f == 1 || f == n / 2 || f == n - 1) : sheet_.size() < 4;
   cv::Mat flow_colour(img.rgb.size(), CV_8UC3, cv::Scalar(0, 0, 0));
   if (f > 0) {
     const sim::FlowTruth flow = sim::flow_truth(K_, rays_, prev_, prev_X_WC_, img, X_WC);

@@ -23,6 +23,7 @@ struct SequenceOptions {
   bool video = false;           // video.mp4
   bool npy_depth = false;       // depth_npy/*.npy (float32 metres) besides the PNGs
   double fps = 7.0;
+  int expected_frames = 0;  // spreads the contact sheet's 4 rows over them (0: the first 4)
 };
 
 class SequenceWriter {
