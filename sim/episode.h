@@ -33,6 +33,7 @@ struct Metrics {
   double duration_s = 0;
   double speed_m_per_h = 0;    // average, as rover teams quote it
   double min_clearance_m = 0;  // smallest gap between the footprint and a hazard rock's edge
+                               // (sampled per frame, 0 on collision; -1: no hazard rock)
   int avoidance_manoeuvres = 0;
   int64_t frames = 0;
 };

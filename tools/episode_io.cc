@@ -36,7 +36,8 @@ nlohmann::json summary_json(const sim::EpisodeResult& r, const sim::Scenario& s,
                   {"path_ratio", m.path_ratio},
                   {"duration_s", m.duration_s},
                   {"speed_m_per_h", m.speed_m_per_h},
-                  {"min_clearance_m", m.min_clearance_m},
+                  {"min_clearance_m",  // null: no rock taller than the hazard height
+                   m.min_clearance_m < 0 ? nlohmann::json() : nlohmann::json(m.min_clearance_m)},
                   {"avoidance_manoeuvres", m.avoidance_manoeuvres},
                   {"frames", m.frames}};
   j["timing"] = {{"wall_s", t.wall_s},

@@ -96,8 +96,8 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
   so.video = !o.no_video;
   so.npy_depth = o.npy;
   so.fps = sc.camera.fps;
-  so.expected_frames = o.frames > 0 ? o.frames
-                                    : static_cast<int>(sc.limits.max_time_s * sc.camera.fps);
+  so.expected_frames =
+      o.frames > 0 ? o.frames : static_cast<int>(sc.limits.max_time_s * sc.camera.fps);
   int written = 0;
   auto observer = [&](const sim::FrameView& v) {
     if (!seq) {
