@@ -94,19 +94,29 @@ WorldScenario textured() {
   return s;
 }
 
-TEST(GroundTruth, WarpingTheNextFrameBackWithTheFlowReproducesTheFrame) {
-  const WorldScenario s = textured();
-  World w(s);
-  Renderer r(s.camera, w, 1);
-  const Eigen::Isometry3d X_WB = w.rover().X_WB;
-  const Eigen::Isometry3d X1 = X_WB * camera_in_body(s.camera);
-  // forward 4 cm and a 1-degree turn to the left: a frame of driving while steering
-  const Eigen::Isometry3d X_WB2 = X_WB * Eigen::Translation3d(0.04, 0, 0) *
-                                  Eigen::AngleAxisd(M_PI / 180, Eigen::Vector3d::UnitZ());
-  const Eigen::Isometry3d X2 = X_WB2 * camera_in_body(s.camera);
+// Two frames of the textured world: from the rover's start, then after the body moves by `step`.
+struct FramePair {
+  WorldScenario s = textured();
+  World w{s};
+  Renderer r{s.camera, w, 1};
+  Eigen::Isometry3d X1, X2;
   CameraImage a, b;
-  r.render(X1, X_WB, a);
-  r.render(X2, X_WB2, b);
+  explicit FramePair(const Eigen::Isometry3d& step) {
+    const Eigen::Isometry3d X_WB = w.rover().X_WB, X_WB2 = X_WB * step;
+    X1 = X_WB * camera_in_body(s.camera);
+    X2 = X_WB2 * camera_in_body(s.camera);
+    r.render(X1, X_WB, a);
+    r.render(X2, X_WB2, b);
+  }
+};
+
+TEST(GroundTruth, WarpingTheNextFrameBackWithTheFlowReproducesTheFrame) {
+  // forward 4 cm and a 1-degree turn to the left: a frame of driving while steering
+  const FramePair pair(Eigen::Translation3d(0.04, 0, 0) *
+                       Eigen::AngleAxisd(M_PI / 180, Eigen::Vector3d::UnitZ()));
+  const Renderer& r = pair.r;
+  const CameraImage &a = pair.a, &b = pair.b;
+  const Eigen::Isometry3d &X1 = pair.X1, &X2 = pair.X2;
   const cv::Mat rays = r.intrinsics().rays();
   const FlowTruth f = flow_truth(r.intrinsics(), rays, a, X1, b, X2);
   cv::Mat map(f.flow.size(), CV_32FC2);
@@ -127,17 +137,11 @@ TEST(GroundTruth, WarpingTheNextFrameBackWithTheFlowReproducesTheFrame) {
 }
 
 TEST(GroundTruth, FlowRadiatesFromTheTrueFoeUnderPureForwardMotion) {
-  const WorldScenario s = textured();
-  World w(s);
-  Renderer r(s.camera, w, 1);
-  const Eigen::Isometry3d X_WB = w.rover().X_WB;
-  const Eigen::Isometry3d X1 = X_WB * camera_in_body(s.camera);
-  const Eigen::Isometry3d X_WB2 = X_WB * Eigen::Translation3d(0.05, 0, 0);  // 5 cm straight on
-  const Eigen::Isometry3d X2 = X_WB2 * camera_in_body(s.camera);
-  CameraImage a, b;
-  r.render(X1, X_WB, a);
-  r.render(X2, X_WB2, b);
-  const Intrinsics& K = r.intrinsics();
+  const FramePair pair(Eigen::Isometry3d(Eigen::Translation3d(0.05, 0, 0)));  // 5 cm straight on
+  const WorldScenario& s = pair.s;
+  const CameraImage &a = pair.a, &b = pair.b;
+  const Eigen::Isometry3d &X1 = pair.X1, &X2 = pair.X2;
+  const Intrinsics& K = pair.r.intrinsics();
   const auto foe = foe_truth(K, X1, X2);
   ASSERT_TRUE(foe.has_value());
   // DOMAIN.md 4: driving along the chassis axis, the FOE sits f tan(tilt) above the centre
