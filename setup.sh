@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs roverloop's dependencies from Debian's packages (when missing) and builds it.
 #   ./setup.sh              release build in build/ (build/roverloop, tests, benchmarks)
-#   ./setup.sh --sanitize   AddressSanitizer + UndefinedBehaviorSanitizer build in build-asan/
+#   ./setup.sh --sanitize   AddressSanitizer + UndefinedBehaviorSanitizer build of the unit tests
+#                           in build-asan/
 # Run as root on Debian 12 (apt-get is used only when a package is missing).
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -26,10 +27,12 @@ fi
 
 build=build
 args=(-DCMAKE_BUILD_TYPE=Release)
-if [[ "${1:-}" == "--sanitize" ]]; then
+targets=()
+if [[ "${1:-}" == "--sanitize" ]]; then  # the unit tests only: that is what CI runs under it
   build=build-asan
   args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DROVERLOOP_SANITIZE=ON -DROVERLOOP_BENCHMARKS=OFF)
+  targets=(--target unit_tests)
 fi
 export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
 cmake -S . -B "$build" -G Ninja "${args[@]}" >/dev/null
-cmake --build "$build"
+cmake --build "$build" "${targets[@]}"

@@ -1,6 +1,4 @@
 # Two rocks with a 0.9 m gap between them on the path (the rover is 0.33 m wide).
-# Observed: the paper's navigator turns away from one rock into the other (each cluster sends
-# it to the opposite side); collision is the recorded outcome, not the goal.
 name: gap
 seed: 14
 world:
@@ -18,4 +16,4 @@ nav:
   avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 90}
-expect: {outcome: "collision"}
+expect: {outcome: "success"}

@@ -1,6 +1,6 @@
 # The nominal field (k = 0.05, Spirit/Gusev): drive 10 m.
-# Observed: a 9 cm rock low in the view is not seen (few corners, under the obstacle rows);
-# collision after ~6 m is the recorded outcome, not the goal.
+# Observed: it touches a 9 cm rock (id 288) at t = 11 s; collision is the recorded outcome,
+# not the goal.
 name: nominal_field
 seed: 32
 world:

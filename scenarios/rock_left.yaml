@@ -1,6 +1,4 @@
 # A rock left of the path, overlapping it: swerve right.
-# Observed: avoidance and heading hold alternate until the rover swings back into the rock;
-# collision is the recorded outcome, not the goal.
 name: rock_left
 seed: 12
 world:
@@ -17,4 +15,4 @@ nav:
   avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 90}
-expect: {outcome: "collision"}
+expect: {outcome: "success"}

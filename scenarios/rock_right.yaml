@@ -1,4 +1,6 @@
 # A rock right of the path, overlapping it: swerve left.
+# Observed: it touches the rock at t = 27 s (its mirror, rock_left, gets past); collision is the
+# recorded outcome, not the goal.
 name: rock_right
 seed: 13
 world:
@@ -15,4 +17,4 @@ nav:
   avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 90}
-expect: {outcome: "success"}
+expect: {outcome: "collision"}

@@ -95,17 +95,19 @@ uniform mat4 light_vp;
 uniform sampler2DShadow shadow_map;
 layout(location = 0) out vec4 colour;
 layout(location = 1) out vec2 depth_id;
-float hash(vec3 p) { p = fract(p * 0.3183099 + 0.1); p *= 17.0;
-  return fract(p.x * p.y * p.z * (p.x + p.y + p.z)); }
-float vnoise(vec3 x) {
-  vec3 i = floor(x); vec3 f = fract(x); f = f * f * (3.0 - 2.0 * f);
-  return mix(mix(mix(hash(i), hash(i + vec3(1,0,0)), f.x), mix(hash(i + vec3(0,1,0)), hash(i + vec3(1,1,0)), f.x), f.y),
-             mix(mix(hash(i + vec3(0,0,1)), hash(i + vec3(1,0,1)), f.x), mix(hash(i + vec3(0,1,1)), hash(i + vec3(1,1,1)), f.x), f.y), f.z);
+// 2-D value noise on the world position projected along a slant (so that the vertical faces of
+// rocks are textured too): four hashes per octave instead of a 3-D noise's eight
+float hash(vec2 p) { p = fract(p * vec2(0.3183099, 0.3678794) + 0.1); p *= 17.0;
+  return fract(p.x * p.y * (p.x + p.y)); }
+float vnoise(vec2 x) {
+  vec2 i = floor(x); vec2 f = fract(x); f = f * f * (3.0 - 2.0 * f);
+  return mix(mix(hash(i), hash(i + vec2(1, 0)), f.x), mix(hash(i + vec2(0, 1)), hash(i + vec2(1, 1)), f.x), f.y);
 }
 void main() {
   vec3 n = normalize(world_normal);
-  float t = 0.5 * vnoise(world_pos * 2.0) + 0.3 * vnoise(world_pos * 9.0) + 0.2 * vnoise(world_pos * 37.0);
-  float pebble = smoothstep(0.78, 0.84, vnoise(world_pos * 23.0 + 7.0));
+  vec2 q = world_pos.xy + world_pos.z * vec2(0.61, 0.37);
+  float t = 0.5 * vnoise(q * 2.0) + 0.3 * vnoise(q * 9.0) + 0.2 * vnoise(q * 37.0);
+  float pebble = smoothstep(0.78, 0.84, vnoise(q * 23.0 + 7.0));
   vec3 a = albedo * (0.65 + 0.7 * t) * (1.0 - 0.45 * pebble);
   float lambert = max(dot(n, sun_dir), 0.0);
   if (use_shadow != 0 && lambert > 0.0) {

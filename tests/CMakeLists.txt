@@ -1,6 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# `unit_tests` builds only the unit-labelled binaries (the sanitizer build needs no more)
+add_custom_target(unit_tests)
+
 # roverloop_test(NAME SOURCES... LIBS ...): one GoogleTest binary, registered with CTest.
 # LABEL unit (fast, run under the sanitizers too) or scenario (end to end).
 function(roverloop_test name)
@@ -14,6 +17,9 @@ function(roverloop_test name)
                                              ROVERLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   roverloop_options(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "DISPLAY=" LABELS ${T_LABEL})
+  if(T_LABEL STREQUAL "unit")
+    add_dependencies(unit_tests ${name})
+  endif()
 endfunction()
 
 roverloop_test(nav_stages_test SOURCES nav/corner_detector_test.cc nav/clusterer_test.cc
@@ -40,7 +46,7 @@ add_dependencies(replay_cli_test roverloop)
 add_test(NAME regress_suite
          COMMAND roverloop regress ${PROJECT_SOURCE_DIR}/scenarios --out ${CMAKE_BINARY_DIR}/regress
                  --junit ${CMAKE_BINARY_DIR}/regress/junit.xml)
-set_tests_properties(regress_suite PROPERTIES LABELS scenario ENVIRONMENT "DISPLAY=;LP_NUM_THREADS=1"
+set_tests_properties(regress_suite PROPERTIES LABELS scenario ENVIRONMENT "DISPLAY="
                      TIMEOUT 1200 RUN_SERIAL TRUE)
 add_dependencies(world_cli_test roverloop)
 
@@ -65,7 +71,7 @@ add_test(NAME slurm_sweep
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep_test.sh $<TARGET_FILE:roverloop>
                  ${CMAKE_CURRENT_SOURCE_DIR}/slurm/tiny_sweep.yaml)
 set_tests_properties(slurm_sweep PROPERTIES LABELS scenario SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
-                     TIMEOUT 1200 ENVIRONMENT "DISPLAY=;LP_NUM_THREADS=1")
+                     TIMEOUT 1200 ENVIRONMENT "DISPLAY=")
 
 # the README's Python example reads a recorded sequence (OpenCV and NumPy from Debian)
 find_program(SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -91,6 +91,9 @@ int run_regress(const RegressOptions& o) {
   if (ec) throw InputError(o.out + ": cannot create the output folder");
 
   const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
+  // one episode per core: llvmpipe renders fastest on the calling thread (README, benchmarks);
+  // a value the user set is kept
+  setenv("LP_NUM_THREADS", "0", 0);
   std::vector<Job> list;
   for (const Case& c : cases) {
     const fs::path dir = fs::path(o.out) / c.name;

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -92,6 +93,9 @@ int run_sweep(const SweepOptions& o) {
   for (const SweepEpisode& e : all)
     if (e.index % shards == shard) mine.push_back(e);
   const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
+  // one episode per core: llvmpipe renders fastest on the calling thread (README, benchmarks);
+  // a value the user set is kept
+  setenv("LP_NUM_THREADS", "0", 0);
   // closed loop on this machine: ~10x real time per core (README, benchmarks)
   const double est_s = static_cast<double>(mine.size()) * spec.max_time_s / 10.0 / jobs;
   if (o.plan) {
