@@ -96,15 +96,15 @@ int run_sweep(const SweepOptions& o) {
   // one episode per core: llvmpipe renders fastest on the calling thread (README, benchmarks);
   // a value the user set is kept
   setenv("LP_NUM_THREADS", "0", 0);
-  // closed loop on this machine: ~10x real time per core (README, benchmarks)
-  const double est_s = static_cast<double>(mine.size()) * spec.max_time_s / 10.0 / jobs;
+  // closed loop on this machine: ~12x real time per core (README, benchmarks)
+  const double est_s = static_cast<double>(mine.size()) * spec.max_time_s / 12.0 / jobs;
   if (o.plan) {
     std::printf("sweep %s (%s): %zu configurations x %zu seeds = %zu episodes", spec.name.c_str(),
                 spec.hash.c_str(), spec.configs.size(), spec.seeds.size(), all.size());
     if (shards > 1) std::printf(", shard %d/%d: %zu", shard, shards, mine.size());
     std::printf(
         "\nat most %.0f s per episode of simulated time; estimate <= %.1f min with %d jobs "
-        "at ~10x real time per core (episodes that end early take less)\n",
+        "at ~12x real time per core (episodes that end early take less)\n",
         spec.max_time_s, est_s / 60, jobs);
     return 0;
   }
