@@ -92,6 +92,8 @@ struct HeadingParams {
   double gain_per_rad = 1.5;  // turn command per radian of heading error
   double max_turn = 0.5;      // turn command limit
   double deadband_deg = 3.0;  // no correction within this error
+  int clear_frames = 0;       // after an avoidance turn, drive straight this many frames
+                              // before steering back (0: steer back at once)
 };
 
 template <class V>
@@ -103,6 +105,8 @@ void visit_fields(HeadingParams& p, V& v) {
   v.field({"max_turn", 0, 1, "", "turn command limit"}, p.max_turn);
   v.field({"deadband_deg", 0, 90, "deg", "error under which no correction is made"},
           p.deadband_deg);
+  v.field({"clear_frames", 0, 10000, "frames", "straight frames after avoiding, then heading hold"},
+          p.clear_frames);
 }
 
 // The heading-hold command for a measured heading (rad); forward is the cruise command.

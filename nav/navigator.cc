@@ -177,6 +177,11 @@ const Decision& Navigator::step(const Frame& frame) {
     d.behaviour = Behaviour::kTrack;
     d.command = tracking_.command(tg);
     d.reason = "tracking the target";
+  } else if (p_.heading.enabled && frame.heading_rad && have_prev_ &&
+             frames_since_avoid_ < p_.heading.clear_frames) {
+    d.behaviour = Behaviour::kCruise;  // drive on past the obstacle before turning back
+    d.command = {p_.cruise_forward, 0.0};
+    d.reason = "clearing the obstacle before heading hold";
   } else if (p_.heading.enabled && frame.heading_rad && have_prev_) {
     d.behaviour = Behaviour::kHeading;
     d.command = heading_command(p_.heading, *frame.heading_rad, p_.cruise_forward);
@@ -186,6 +191,7 @@ const Decision& Navigator::step(const Frame& frame) {
     d.command = {p_.cruise_forward, 0.0};
     d.reason = !have_prev_ ? "first frame" : d.foe.ok ? "no obstacle" : "no FOE this frame";
   }
+  frames_since_avoid_ = d.behaviour == Behaviour::kAvoid ? 0 : frames_since_avoid_ + 1;
   d.clusters.resize(views_.size());
   for (size_t c = 0; c < views_.size(); ++c)
     d.clusters[c] = {views_[c].centroid, views_[c].members, views_[c].left,

@@ -147,6 +147,7 @@ class Navigator {
   bool have_prev_ = false;
   double prev_t_ = 0.0;
   int64_t frame_ = 0;
+  int frames_since_avoid_ = 1 << 20;  // frames since the last avoidance frame
   std::optional<cv::Point2f> pending_target_;
 
   std::vector<cv::Point2f> features_;  // positions in the previous frame

@@ -16,7 +16,7 @@ rover:
 nav:
   # extensions of the paper, on in the closed loop (see README, "The navigator in the loop"):
   derotate: {enabled: true}               # remove the gyro-measured rotation from the flow
-  heading: {enabled: true, goal_deg: 0}   # hold the goal heading when nothing else is active
+  heading: {enabled: true, goal_deg: 0, clear_frames: 14}   # hold the goal heading when nothing else is active
   # the ground within ~1 m fills the lowest rows and comes closer than any threshold: clusters
   # under 60 % of the image height are not obstacles; 3 s at 0.2 m/s is 0.6 m
   avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}

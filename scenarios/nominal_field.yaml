@@ -10,7 +10,7 @@ rover:
   start: {x_m: -5, y_m: 0, yaw_deg: 0}
 nav:
   derotate: {enabled: true}
-  heading: {enabled: true, goal_deg: 0}
+  heading: {enabled: true, goal_deg: 0, clear_frames: 14}
   avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
 goal: {kind: line, x_m: 5, heading_deg: 0}
 limits: {max_time_s: 150}

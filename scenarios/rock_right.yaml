@@ -1,6 +1,4 @@
 # A rock right of the path, overlapping it: swerve left.
-# Observed: it touches the rock at t = 27 s (its mirror, rock_left, gets past); collision is the
-# recorded outcome, not the goal.
 name: rock_right
 seed: 13
 world:
@@ -13,8 +11,8 @@ rover:
   start: {x_m: -5, y_m: 0, yaw_deg: 0}
 nav:
   derotate: {enabled: true}
-  heading: {enabled: true, goal_deg: 0}
+  heading: {enabled: true, goal_deg: 0, clear_frames: 14}
   avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 90}
-expect: {outcome: "collision"}
+expect: {outcome: "success"}

@@ -1,6 +1,4 @@
 # A wall of rocks across the path with one 1.2 m opening, 1.5 m left of the path.
-# Observed: it touches the wall's middle rock (id 6) at t = 21 s; collision is the recorded
-# outcome, not the goal.
 name: wall_opening
 seed: 15
 world:
@@ -22,8 +20,8 @@ rover:
   start: {x_m: -5, y_m: 0, yaw_deg: 0}
 nav:
   derotate: {enabled: true}
-  heading: {enabled: true, goal_deg: 0}
+  heading: {enabled: true, goal_deg: 0, clear_frames: 14}
   avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 120}
-expect: {outcome: "collision"}
+expect: {outcome: "success"}

@@ -111,8 +111,21 @@ World::World(const WorldScenario& sc)
   Eigen::Matrix3d R;
   R << fwd, up.cross(fwd), up;
   const Eigen::Quaterniond q(R);
-  const Eigen::Vector3d centre = Eigen::Vector3d(s.x_m, s.y_m, terrain_.height(s.x_m, s.y_m)) +
-                                 up * (sc.rover.clearance_m + 0.5 * sc.rover.body_height_m);
+  Eigen::Vector3d centre = Eigen::Vector3d(s.x_m, s.y_m, terrain_.height(s.x_m, s.y_m)) +
+                           up * (sc.rover.clearance_m + 0.5 * sc.rover.body_height_m);
+  // on rough ground a bump under the footprint would start inside the chassis (and Bullet
+  // would launch it): lift the rover until the whole belly clears the ground by clearance_m
+  const RoverParams& rp = sc.rover;
+  const double half_w = 0.5 * (rp.gauge_m + rp.track_width_m);
+  double lift = 0;
+  for (int i = 0; i <= 8; ++i)
+    for (int j = 0; j <= 8; ++j) {
+      const Eigen::Vector3d b =
+          centre + R * Eigen::Vector3d(rp.length_m * (i / 8.0 - 0.5), 2 * half_w * (j / 8.0 - 0.5),
+                                       -0.5 * rp.body_height_m);
+      lift = std::max(lift, terrain_.height(b.x(), b.y()) + rp.clearance_m - b.z());
+    }
+  centre.z() += lift;
   btTransform start;
   start.setIdentity();
   start.setOrigin(btVector3(centre.x(), centre.y(), centre.z()));

@@ -68,13 +68,12 @@ TEST(Episode, CameraTicksAtItsRateAndLatencyDelaysTheCommand) {
   EXPECT_EQ(r.outcome, "timeout");
   // 3 s at 7 fps: frames at 0, 1/7, ... up to but not including 3 s
   EXPECT_EQ(r.metrics.frames, 21);
-  for (const TrajectoryRow& row : r.trajectory) {
-    if (row.t_s < 0.5) {  // no decision has reached the tracks yet
-      EXPECT_EQ(row.belt_left_mps, 0.0) << row.t_s;
-    } else if (row.t_s > 1.0) {
-      EXPECT_GT(row.belt_left_mps, 0.0) << row.t_s;
-    }
-  }
+  // no decision reaches the tracks before 0.5 s; the first one (cruise) right after it
+  double first_motion = -1;
+  for (const TrajectoryRow& row : r.trajectory)
+    if (first_motion < 0 && row.belt_left_mps != 0.0) first_motion = row.t_s;
+  EXPECT_GE(first_motion, 0.5);
+  EXPECT_LT(first_motion, 0.5 + 2.0 / 7.0);
 }
 
 TEST(Episode, DrivingIntoARockWithAvoidanceOffIsACollisionWithThatRock) {

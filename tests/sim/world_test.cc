@@ -125,3 +125,30 @@ TEST(World, SameScenarioAndSeedGiveABitIdenticalTrajectory) {
 
 }  // namespace
 }  // namespace roverloop::sim
+
+namespace roverloop::sim {
+namespace {
+
+TEST(World, ARoverStartedOverABumpRestsInsteadOfBeingLaunched) {
+  // this terrain has a 13 cm bump under the start footprint: placed by the centre's height alone
+  // the chassis started inside the ground and Bullet threw it (tilt 53 deg at t = 0)
+  WorldScenario s;
+  s.seed = 17;
+  s.world.rocks.random = false;
+  s.rover.start.x_m = -5;
+  s.physics.settle_s = 0;
+  World w(s);
+  const double z0 = w.rover().X_WB.translation().z();
+  double z_max = z0;
+  for (int i = 0; i < 240; ++i) {
+    w.set_tracks(0, 0);
+    w.step();
+    z_max = std::max(z_max, w.rover().X_WB.translation().z());
+  }
+  EXPECT_LT(w.rover().tilt_deg, 15.0);
+  EXPECT_LT(z_max - z0, 0.01) << "the rover rose: it was launched";
+  EXPECT_GE(w.rover().ground_contacts, 4);
+}
+
+}  // namespace
+}  // namespace roverloop::sim

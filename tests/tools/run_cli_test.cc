@@ -88,14 +88,19 @@ TEST(RunCli, DumpConfigPrintsTheResolvedScenarioWithTheOverrides) {
 TEST(RegressCli, AnOutcomeThatDiffersFromItsExpectationFailsTheSuite) {
   const fs::path dir = fresh_dir("regress");
   fs::create_directories(dir / "suite");
-  fs::copy_file(kScenarios + "open_plain.yaml", dir / "suite" / "plain_ok.yaml");
-  {  // the same episode, cut short, expected to succeed: it times out
-    std::ifstream in(kScenarios + "open_plain.yaml");
-    std::string text((std::istreambuf_iterator<char>(in)), {});
-    text.replace(text.find("name: open_plain"), 16, "name: plain_short");
-    text.replace(text.find("max_time_s: 90"), 14, "max_time_s: 3");
-    std::ofstream(dir / "suite" / "plain_short.yaml") << text;
-  }
+  // the open plain cut to 3 s: expected to time out (passes), and expected to succeed (fails)
+  std::ifstream in(kScenarios + "open_plain.yaml");
+  const std::string plain((std::istreambuf_iterator<char>(in)), {});
+  auto variant = [&](const std::string& name, const std::string& expect) {
+    std::string t = plain;
+    t.replace(t.find("name: open_plain"), 16, "name: " + name);
+    t.replace(t.find("max_time_s: 90"), 14, "max_time_s: 3");
+    const size_t e = t.find("expect:");
+    t = t.substr(0, e) + "expect: {outcome: " + expect + "}\n";
+    std::ofstream(dir / "suite" / (name + ".yaml")) << t;
+  };
+  variant("plain_ok", "timeout");
+  variant("plain_short", "success");
   const fs::path junit = dir / "junit.xml";
   auto [st, text] = run("regress " + (dir / "suite").string() + " --jobs 2 --out " +
                         (dir / "out").string() + " --junit " + junit.string());
