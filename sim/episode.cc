@@ -41,8 +41,7 @@ void check(const Scenario& s, bool episode) {
                                   "].t_s must be later than the command before it");
   if (k == "stop" && s.nav.avoid.stop_ttc_s <= 0)
     throw std::invalid_argument("goal.kind = stop needs nav.avoid.stop_ttc_s > 0");
-  std::stringstream alts(s.expect.outcome);
-  for (std::string o; std::getline(alts, o, '|');) {
+  for (const std::string& o : expected_outcomes(s.expect)) {
     bool known = false;
     for (const char* name : kOutcomes) known |= o == name;
     if (!known)
@@ -52,8 +51,21 @@ void check(const Scenario& s, bool episode) {
   }
 }
 
-double footprint_gap(const Eigen::Isometry3d& X_WB, const RoverParams& r, const Rock& rock) {
-  const Eigen::Vector3d p = X_WB.inverse() * rock.base;
+std::vector<std::string> expected_outcomes(const ExpectParams& e) {
+  std::vector<std::string> v;
+  std::stringstream alts(e.outcome);
+  for (std::string o; std::getline(alts, o, '|');) v.push_back(o);
+  return v;
+}
+
+bool outcome_expected(const ExpectParams& e, const std::string& outcome) {
+  for (const std::string& o : expected_outcomes(e))
+    if (o == outcome) return true;
+  return false;
+}
+
+double footprint_gap(const Eigen::Isometry3d& X_BW, const RoverParams& r, const Rock& rock) {
+  const Eigen::Vector3d p = X_BW * rock.base;
   const double dx = std::max(0.0, std::abs(p.x()) - 0.5 * r.length_m);
   const double dy = std::max(0.0, std::abs(p.y()) - 0.5 * (r.gauge_m + r.track_width_m));
   return std::hypot(dx, dy) - 0.5 * rock.diameter_m;
@@ -184,7 +196,8 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
       target_reached = d.target.reached;
       if (target && d.target.designated && d.target.lost && !d.target.reached)
         finish("target_lost", "the navigator lost the target at t = " + std::to_string(t) + " s");
-      for (const Rock* r : hazards) min_gap = std::min(min_gap, footprint_gap(st.X_WB, rp, *r));
+      const Eigen::Isometry3d X_BW = st.X_WB.inverse();
+      for (const Rock* r : hazards) min_gap = std::min(min_gap, footprint_gap(X_BW, rp, *r));
 
       TrajectoryRow row;
       row.frame = frame;
@@ -270,7 +283,7 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
     } else if (g.kind == "distance" && res.metrics.distance_m >= g.distance_m) {
       finish("success", "drove the goal distance");
     } else if (g.kind == "target" && target_reached && rested) {
-      const double gap = footprint_gap(now.X_WB, rp, *target);
+      const double gap = footprint_gap(now.X_WB.inverse(), rp, *target);
       std::ostringstream os;
       os << "stopped " << gap << " m from the target's edge (goal: within " << g.stop_within_m
          << " m)";

@@ -73,7 +73,7 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer = {},
                           const std::function<void(double t_s)>& progress = {});
 
 // Gap between the rover's footprint (an oriented rectangle in xy) and a rock's circle; <= 0 when
-// they overlap.
-double footprint_gap(const Eigen::Isometry3d& X_WB, const RoverParams& r, const Rock& rock);
+// they overlap. X_BW: world to rover body (the inverse of the rover's pose).
+double footprint_gap(const Eigen::Isometry3d& X_BW, const RoverParams& r, const Rock& rock);
 
 }  // namespace roverloop::sim

@@ -8,10 +8,16 @@
 
 namespace roverloop::sim {
 
+// FNV-1a, 64 bit: stream names here, file and scenario identities in the tools
+inline uint64_t fnv1a(std::string_view text) {
+  uint64_t h = 1469598103934665603ull;
+  for (char c : text) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return h;
+}
+
 // splitmix64 of the seed mixed with an FNV-1a hash of the stream name
 inline uint64_t derive_seed(uint64_t seed, std::string_view stream) {
-  uint64_t h = 1469598103934665603ull;
-  for (char c : stream) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  const uint64_t h = fnv1a(stream);
   uint64_t z = seed + 0x9e3779b97f4a7c15ull * (h | 1);
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;

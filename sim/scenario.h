@@ -123,6 +123,11 @@ void visit_fields(Scenario& p, V& v) {
   v.group("expect", p.expect);
 }
 
+// The alternatives of an expectation ("success|collision" -> {success, collision}).
+std::vector<std::string> expected_outcomes(const ExpectParams& e);
+// Whether `outcome` is one of the expected ones.
+bool outcome_expected(const ExpectParams& e, const std::string& outcome);
+
 // The outcomes an episode can end with.
 inline constexpr const char* kOutcomes[] = {"success", "collision",   "timeout",       "stuck",
                                             "tipped",  "target_lost", "stopped_short", "sim_error"};

@@ -17,6 +17,7 @@
 #include "tools/input_error.h"
 #include "tools/scenario_io.h"
 #include "tools/sequence_writer.h"
+#include "tools/sweep.h"
 
 namespace roverloop {
 namespace fs = std::filesystem;
@@ -34,22 +35,9 @@ struct RecordOptions {
   bool npy = false, no_video = false;
 };
 
-// "A..B" or "a,b,c" -> the values, as strings; throws InputError naming the option.
+// "a,b,c" -> the values, as strings; throws InputError naming the option.
 std::vector<std::string> parse_values(const std::string& opt, const std::string& text) {
   std::vector<std::string> v;
-  const size_t dots = text.find("..");
-  if (dots != std::string::npos) {
-    try {
-      size_t used = 0;
-      const long a = std::stol(text.substr(0, dots), &used);
-      const long b = std::stol(text.substr(dots + 2));
-      if (b < a || b - a > 100000) throw std::invalid_argument("range");
-      for (long i = a; i <= b; ++i) v.push_back(std::to_string(i));
-    } catch (const std::exception&) {
-      throw InputError(opt + " '" + text + "': give a range A..B of integers with A <= B");
-    }
-    return v;
-  }
   std::stringstream ss(text);
   for (std::string x; std::getline(ss, x, ',');)
     if (!x.empty()) v.push_back(x);
@@ -164,15 +152,11 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
 int run_record(const RecordOptions& o) {
   if (o.frames < 0) throw InputError("--frames must be 0 (no limit) or more");
   // the combinations: the product of every --vary axis and the seeds
-  std::vector<std::vector<std::string>> combos{{}};
+  std::vector<Overrides> combos{{}};
   auto axis = [&](const std::string& path, const std::vector<std::string>& values) {
-    std::vector<std::vector<std::string>> next;
-    for (const auto& c : combos)
-      for (const std::string& v : values) {
-        next.push_back(c);
-        next.back().push_back(path + "=" + v);
-      }
-    combos = next;
+    std::vector<Overrides> a;
+    for (const std::string& v : values) a.push_back({{path, v}});
+    extend_product(combos, a);
   };
   for (const std::string& v : o.vary) {
     const size_t eq = v.find('=');
@@ -180,19 +164,32 @@ int run_record(const RecordOptions& o) {
       throw InputError("--vary '" + v + "': give path.to.field=v1,v2,...");
     axis(v.substr(0, eq), parse_values("--vary " + v.substr(0, eq), v.substr(eq + 1)));
   }
-  if (!o.seeds.empty()) axis("seed", parse_values("--seeds", o.seeds));
+  if (!o.seeds.empty()) {  // a range A..B as in sweep files, or a list
+    std::vector<std::string> seeds;
+    if (o.seeds.find("..") != std::string::npos)
+      for (int sd : parse_seeds(o.seeds, "--seeds")) seeds.push_back(std::to_string(sd));
+    else
+      seeds = parse_values("--seeds", o.seeds);
+    axis("seed", seeds);
+  }
+  // as --set overrides
+  std::vector<std::vector<std::string>> sets;
+  for (const Overrides& c : combos) {
+    sets.emplace_back();
+    for (const auto& [p, val] : c) sets.back().push_back(p + "=" + val);
+  }
   // every combination loads before anything is written
-  for (const auto& c : combos) {
+  for (const auto& c : sets) {
     std::vector<std::string> set = preset_overrides(o.preset);
     set.insert(set.end(), o.set.begin(), o.set.end());
     set.insert(set.end(), c.begin(), c.end());
     load_scenario(o.scenario, set, true);
   }
   std::vector<Sequence> seqs;
-  for (size_t i = 0; i < combos.size(); ++i) {
+  for (size_t i = 0; i < sets.size(); ++i) {
     char name[32];
     std::snprintf(name, sizeof name, "seq_%04zu", i);
-    seqs.push_back({combos[i], combos.size() == 1 ? fs::path(o.out) : fs::path(o.out) / name});
+    seqs.push_back({sets[i], sets.size() == 1 ? fs::path(o.out) : fs::path(o.out) / name});
   }
   const bool tty = isatty(fileno(stderr));
   nlohmann::json index = nlohmann::json::array();

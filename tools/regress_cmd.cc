@@ -38,13 +38,6 @@ struct Case {
   bool pass = false;
 };
 
-bool matches(const std::string& expect, const std::string& outcome) {
-  std::stringstream alts(expect);
-  for (std::string o; std::getline(alts, o, '|');)
-    if (o == outcome) return true;
-  return false;
-}
-
 std::string xml_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -128,7 +121,7 @@ int run_regress(const RegressOptions& o) {
         c.error = summary.string() + ": unreadable (" + e.what() + ")";
       }
     }
-    c.pass = c.error.empty() && matches(c.expect, c.outcome);
+    c.pass = c.error.empty() && sim::outcome_expected(sim::ExpectParams{c.expect}, c.outcome);
     ++finished;
     std::fprintf(stderr, "  [%zu/%zu] %-16s %s\n", finished, cases.size(), c.name.c_str(),
                  c.error.empty() ? c.outcome.c_str() : c.error.c_str());

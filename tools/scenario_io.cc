@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "sim/random.h"
 #include "sim/scenario_file.h"
 #include "tools/input_error.h"
 
@@ -21,12 +22,12 @@ sim::Scenario load_scenario(const std::string& path, const std::vector<std::stri
   }
 }
 
-std::string scenario_hash(const sim::Scenario& s) {
-  uint64_t h = 1469598103934665603ull;
-  for (char c : sim::dump_scenario(s)) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+std::string hash_hex(std::string_view text) {
   char out[17];
-  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(sim::fnv1a(text)));
   return out;
 }
+
+std::string scenario_hash(const sim::Scenario& s) { return hash_hex(sim::dump_scenario(s)); }
 
 }  // namespace roverloop

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sim/scenario.h"
@@ -13,7 +14,9 @@ namespace roverloop {
 sim::Scenario load_scenario(const std::string& path, const std::vector<std::string>& set,
                             bool episode);
 
-// A stable hash (FNV-1a, hex) of the fully resolved scenario, for summaries and sweep ids.
+// A stable hash (FNV-1a, 16 hex digits) of a text, and of the fully resolved scenario (for
+// summaries, sweep identities and metadata).
+std::string hash_hex(std::string_view text);
 std::string scenario_hash(const sim::Scenario& s);
 
 }  // namespace roverloop

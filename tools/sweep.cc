@@ -50,6 +50,16 @@ std::vector<int> parse_seeds(const std::string& text, const std::string& where) 
   }
 }
 
+void extend_product(std::vector<Overrides>& combos, const std::vector<Overrides>& axis) {
+  std::vector<Overrides> next;
+  for (const Overrides& c : combos)
+    for (const Overrides& a : axis) {
+      next.push_back(c);
+      next.back().insert(next.back().end(), a.begin(), a.end());
+    }
+  combos = std::move(next);
+}
+
 Wilson wilson_interval(int s, int n, double z) {
   if (n <= 0) return {0, 1};
   const double p = static_cast<double>(s) / n, z2 = z * z;
@@ -87,11 +97,7 @@ SweepSpec load_sweep(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot read the sweep file");
   const std::string text((std::istreambuf_iterator<char>(in)), {});
-  uint64_t h = 1469598103934665603ull;
-  for (char c : text) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  spec.hash = hex;
+  spec.hash = hash_hex(text);
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -127,26 +133,17 @@ SweepSpec load_sweep(const std::string& path) {
   }
 
   // the combinations: grid axes (product) then zip groups (paired values, product with the rest)
-  std::vector<std::vector<std::pair<std::string, std::string>>> combos{{}};
-  auto product = [&](const std::vector<std::vector<std::pair<std::string, std::string>>>& axis) {
-    std::vector<std::vector<std::pair<std::string, std::string>>> next;
-    for (const auto& c : combos)
-      for (const auto& a : axis) {
-        next.push_back(c);
-        next.back().insert(next.back().end(), a.begin(), a.end());
-      }
-    combos = next;
-  };
+  std::vector<Overrides> combos{{}};
   const YAML::Node grid = root["grid"];
   if (grid && !grid.IsMap())
     throw InputError(sim::where(path, grid) + ": grid maps paths to lists");
   if (grid)
     for (const auto& kv : grid) {
       const std::string p = kv.first.Scalar();
-      std::vector<std::vector<std::pair<std::string, std::string>>> axis;
+      std::vector<Overrides> axis;
       for (const std::string& v : axis_values(kv.second, path, p)) axis.push_back({{p, v}});
       spec.axes.push_back(p);
-      product(axis);
+      extend_product(combos, axis);
     }
   if (root["zip"])
     for (const YAML::Node& group : root["zip"]) {
@@ -159,10 +156,10 @@ SweepSpec load_sweep(const std::string& path) {
         len = cols.back().second.size();
         spec.axes.push_back(kv.first.Scalar());
       }
-      std::vector<std::vector<std::pair<std::string, std::string>>> axis(len);
+      std::vector<Overrides> axis(len);
       for (size_t i = 0; i < len; ++i)
         for (const auto& [p, vals] : cols) axis[i].push_back({p, vals[i]});
-      if (!axis.empty()) product(axis);
+      if (!axis.empty()) extend_product(combos, axis);
     }
   if (spec.axes.empty())
     throw InputError(path + ": the grid is empty: give grid: {path.to.field: [v1, v2]} (or zip)");

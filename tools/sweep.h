@@ -11,6 +11,12 @@
 
 namespace roverloop {
 
+// Parameter overrides: (dotted path, value) pairs.
+using Overrides = std::vector<std::pair<std::string, std::string>>;
+// Replaces `combos` by every combination of one of them with one entry of `axis` (in order:
+// the earlier axes vary slowest). `record --vary` and the sweep grid use it.
+void extend_product(std::vector<Overrides>& combos, const std::vector<Overrides>& axis);
+
 struct SweepConfig {  // one combination of parameters on one base scenario
   int id = 0;
   std::string scenario;                                     // file path
