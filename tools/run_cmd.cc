@@ -2,15 +2,18 @@
 // navigator — with a progress line, a summary, and its files in --out.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <thread>
+#include <vector>
 
 #include "nav/overlay.h"
 #include "sim/episode.h"
@@ -51,6 +54,13 @@ int run_run(const RunOptions& o) {
   if (hook("ROVERLOOP_TEST_CRASH_SEED")) std::abort();
   if (hook("ROVERLOOP_TEST_HANG_SEED"))
     for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
+  if (hook("ROVERLOOP_TEST_BLOWUP_SEED")) {  // grows until the allocator refuses
+    std::vector<std::unique_ptr<char[]>> hog;
+    for (;;) {
+      hog.emplace_back(new char[64 << 20]);
+      std::fill_n(hog.back().get(), 64 << 20, 1);
+    }
+  }
   const std::string out =
       o.out.empty() ? "runs/" + (sc.name.empty() ? fs::path(o.scenario).stem().string() : sc.name) +
                           "-" + std::to_string(sc.seed)

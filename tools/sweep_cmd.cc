@@ -183,9 +183,12 @@ int run_sweep(const SweepOptions& o) {
       rec["cause"] = "killed by signal " + std::to_string(pr.signal);
       rec["stderr"] = tail();
     } else if (pr.exit_code != 0) {
-      rec["outcome"] = "error";
-      rec["cause"] = "exit code " + std::to_string(pr.exit_code);
-      rec["stderr"] = tail();
+      const std::string err = tail();
+      const bool oom = err.find("bad_alloc") != std::string::npos;
+      rec["outcome"] = oom ? "out_of_memory" : "error";
+      rec["cause"] = oom ? "ran out of memory (limit " + std::to_string(o.memory_limit_mb) + " MB)"
+                         : "exit code " + std::to_string(pr.exit_code);
+      rec["stderr"] = err;
     } else {
       try {
         std::ifstream in(edir / "summary.json");

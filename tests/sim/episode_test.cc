@@ -76,6 +76,23 @@ TEST(Episode, CameraTicksAtItsRateAndLatencyDelaysTheCommand) {
   EXPECT_LT(first_motion, 0.5 + 2.0 / 7.0);
 }
 
+TEST(Episode, AScriptDrivesTheTracksWhileTheNavigatorOnlyWatches) {
+  Scenario s = load("open_plain", {"limits.max_time_s=4"});
+  s.drive.mode = "script";
+  s.drive.script = {{0.0, 1.0, 0.0}, {2.0, 0.0, 1.0}};  // straight for 2 s, then turn in place
+  const EpisodeResult r = run_episode(s);
+  ASSERT_EQ(r.outcome, "timeout");
+  double yaw_at_2 = 0;
+  for (const TrajectoryRow& row : r.trajectory) {
+    EXPECT_EQ(row.cmd_turn, row.t_s < 2.0 ? 0.0 : 1.0) << row.t_s;  // the script's, not the nav's
+    if (row.t_s < 2.0) yaw_at_2 = row.yaw_deg;
+  }
+  EXPECT_NEAR(r.trajectory.front().yaw_deg, yaw_at_2, 3.0);
+  EXPECT_GT(r.trajectory.back().yaw_deg - yaw_at_2, 30.0) << "a left turn in place for 2 s";
+  s.drive.script = {{1.0, 1.0, 0.0}, {0.5, 0.0, 0.0}};  // not in time order
+  EXPECT_THROW(check(s, true), std::invalid_argument);
+}
+
 TEST(Episode, DrivingIntoARockWithAvoidanceOffIsACollisionWithThatRock) {
   // a threshold of 0 s never triggers: the rover drives straight into the rock
   const Scenario s =

@@ -205,4 +205,27 @@ TEST(Sweep, ACrashingOrHangingEpisodeIsRecordedAndTheSweepCompletes) {
       << "other outcomes (crash, hang): 2 of the 4 seeds of each configuration";
 }
 
+TEST(Sweep, AnEpisodeThatBlowsUpItsMemoryIsRecordedAsOutOfMemory) {
+  const fs::path d = dir("memory");
+  const fs::path spec = small_spec(d);
+  setenv("ROVERLOOP_TEST_BLOWUP_SEED", "3", 1);
+  auto [st, out] = run("sweep " + spec.string() + " --jobs 2 --memory-limit-mb 1024 --out " +
+                       (d / "o").string());
+  unsetenv("ROVERLOOP_TEST_BLOWUP_SEED");
+  ASSERT_EQ(st, 0) << out;
+  std::ifstream in(d / "o" / "episodes.jsonl");
+  int oom = 0, n = 0;
+  for (std::string l; std::getline(in, l); ++n) {
+    const nlohmann::json r = nlohmann::json::parse(l);
+    if (r["seed"] == 3) {
+      EXPECT_EQ(r["outcome"], "out_of_memory") << l;
+      oom += r["outcome"] == "out_of_memory";
+    } else {
+      EXPECT_NE(r["outcome"], "out_of_memory") << "the limit leaves normal episodes alone: " << l;
+    }
+  }
+  EXPECT_EQ(n, 36);
+  EXPECT_EQ(oom, 9);
+}
+
 }  // namespace
