@@ -26,6 +26,7 @@ struct CameraParams {
   double lod_cell_px = 8.0;  // coarsen terrain cells that project smaller than this; 0 = off
   double rock_min_px = 1.0;  // rocks that project smaller than this are not drawn; 0 = all
   int shadow_map_px = 2048;  // baked sun shadow map side; 0 = no shadows
+  int light_map_px = 2048;   // baked terrain light map side, over the whole terrain
 };
 template <class V>
 void visit_fields(CameraParams& p, V& v) {
@@ -57,6 +58,8 @@ void visit_fields(CameraParams& p, V& v) {
           p.rock_min_px);
   v.field({"shadow_map_px", 0, 8192, "px", "baked shadow map size (0 = no shadows)"},
           p.shadow_map_px);
+  v.field({"light_map_px", 16, 8192, "px", "baked terrain light map size (over the terrain)"},
+          p.light_map_px);
 }
 
 }  // namespace roverloop::sim

@@ -87,7 +87,7 @@ Eigen::Vector3d euler_deg(const Eigen::Isometry3d& X) {  // yaw, pitch, roll (z-
 }  // namespace
 
 EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
-                          const std::function<void(double)>& progress) {
+                          const std::function<void(double)>& progress, Renderer::Outputs outputs) {
   check(s, true);
   const auto wall0 = Clock::now();
   EpisodeResult res;
@@ -171,7 +171,7 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
       const auto r0 = Clock::now();
       const Renderer::View open =
           recent.empty() || s.camera.motion_blur_subframes <= 1 ? now : recent.front();
-      camera.render(open, now, image);
+      camera.render(open, now, image, outputs);
       const auto r1 = Clock::now();
       nav::Frame f;
       f.gray = image.gray;

@@ -68,9 +68,11 @@ struct FrameView {
 using FrameObserver = std::function<bool(const FrameView&)>;
 
 // Runs one episode. Throws std::invalid_argument for a scenario that check(s, true) rejects and
-// std::runtime_error when the renderer cannot start; everything else is an outcome.
+// std::runtime_error when the renderer cannot start; everything else is an outcome. Observers
+// see depth and instance ids only with outputs = kGroundTruth (the navigator needs neither).
 EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer = {},
-                          const std::function<void(double t_s)>& progress = {});
+                          const std::function<void(double t_s)>& progress = {},
+                          Renderer::Outputs outputs = Renderer::Outputs::kColour);
 
 // Gap between the rover's footprint (an oriented rectangle in xy) and a rock's circle; <= 0 when
 // they overlap. X_BW: world to rover body (the inverse of the rover's pose).

@@ -57,44 +57,59 @@ Eigen::Isometry3d camera_in_body(const CameraParams& p) {
 
 namespace {
 
-const char* kVertex = R"(#version 330 core
+// Two programs draw the camera view: one for the terrain, one for objects (rocks, the rover).
+// llvmpipe pays per interpolated varying and per texture fetch, so the sun light is baked:
+// a light map (Lambert x shadow, sampled at the world xy) for the terrain, a per-vertex shadow
+// factor for the rocks. Each program is built twice, with and without the ground-truth output.
+const char* kTerrainVertex = R"(
+layout(location = 0) in vec3 position;
+uniform mat4 view_projection;  // world -> GL clip
+out vec3 world_pos;
+void main() {
+  world_pos = position;
+  gl_Position = view_projection * vec4(position, 1.0);
+})";
+
+const char* kObjectVertex = R"(
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
 layout(location = 2) in float instance;
+layout(location = 3) in float shade;  // baked shadow factor: 1 lit, 0 in another rock's shadow
 uniform mat4 model;
-uniform mat4 view;        // world -> GL camera
-uniform mat4 projection;
+uniform mat4 view_projection;
+uniform vec3 sun_dir;
 out vec3 world_pos;
-out vec3 world_normal;
-out float view_depth;
+out float light;  // Lambert x shadow
 flat out float id;
 void main() {
   vec4 w = model * vec4(position, 1.0);
   world_pos = w.xyz;
-  world_normal = mat3(model) * normal;
-  vec4 v = view * w;
-  view_depth = -v.z;
+  light = max(dot(mat3(model) * normal, sun_dir), 0.0) * shade;
   id = instance;
-  gl_Position = projection * v;
+  gl_Position = view_projection * w;
 })";
 
-// regolith and rock look: multi-scale value noise on the world position, pebbles, Lambert sun
-// with a baked shadow map, sky ambient, dust haze; outputs colour and (linear depth, id)
-const char* kFragment = R"(#version 330 core
+// regolith and rock look: multi-scale value noise on the world position, pebbles, the baked sun
+// light, sky ambient, dust haze; outputs colour (alpha 1 marks a surface; the sky is alpha 0) and,
+// with GROUND_TRUTH, (linear depth, id)
+const char* kFragment = R"(
 in vec3 world_pos;
-in vec3 world_normal;
-in float view_depth;
+#ifdef TERRAIN
+uniform sampler2D light_map;
+uniform vec4 light_map_xy;  // world xy -> texture coordinates: scale xy, offset xy
+#else
+in float light;
 flat in float id;
+#endif
 uniform vec3 albedo;
-uniform vec3 sun_dir;
 uniform vec3 sky;
 uniform float haze;
 uniform vec3 eye;
-uniform int use_shadow;
-uniform mat4 light_vp;
-uniform sampler2DShadow shadow_map;
 layout(location = 0) out vec4 colour;
+#ifdef GROUND_TRUTH
+uniform vec3 forward;  // the optical axis in the world
 layout(location = 1) out vec2 depth_id;
+#endif
 // 2-D value noise on the world position projected along a slant (so that the vertical faces of
 // rocks are textured too): four hashes per octave instead of a 3-D noise's eight
 float hash(vec2 p) { p = fract(p * vec2(0.3183099, 0.3678794) + 0.1); p *= 17.0;
@@ -104,31 +119,62 @@ float vnoise(vec2 x) {
   return mix(mix(hash(i), hash(i + vec2(1, 0)), f.x), mix(hash(i + vec2(0, 1)), hash(i + vec2(1, 1)), f.x), f.y);
 }
 void main() {
-  vec3 n = normalize(world_normal);
   vec2 q = world_pos.xy + world_pos.z * vec2(0.61, 0.37);
   float t = 0.5 * vnoise(q * 2.0) + 0.3 * vnoise(q * 9.0) + 0.2 * vnoise(q * 37.0);
   float pebble = smoothstep(0.78, 0.84, vnoise(q * 23.0 + 7.0));
   vec3 a = albedo * (0.65 + 0.7 * t) * (1.0 - 0.45 * pebble);
-  float lambert = max(dot(n, sun_dir), 0.0);
-  if (use_shadow != 0 && lambert > 0.0) {
-    vec4 ls = light_vp * vec4(world_pos, 1.0);
-    vec3 sc = ls.xyz * 0.5 + 0.5;
-    lambert *= texture(shadow_map, vec3(sc.xy, sc.z - 0.0004));
-  }
-  vec3 c = a * (0.25 * sky / 200.0 + 1.1 * lambert) * 255.0;
+#ifdef TERRAIN
+  float light = texture(light_map, world_pos.xy * light_map_xy.xy + light_map_xy.zw).r;
+#endif
+  vec3 c = a * (0.25 * sky / 200.0 + 1.1 * light) * 255.0;
   float dist = length(world_pos - eye);
   float fog = 1.0 - exp(-haze * dist / 100.0);
   colour = vec4(mix(c, sky, fog) / 255.0, 1.0);
-  depth_id = vec2(view_depth, id);
+#ifdef GROUND_TRUTH
+#ifdef TERRAIN
+  depth_id = vec2(dot(world_pos - eye, forward), 0.0);
+#else
+  depth_id = vec2(dot(world_pos - eye, forward), id);
+#endif
+#endif
 })";
 
 // the sun's view for the baked shadow map: depth only
-const char* kShadowVertex = R"(#version 330 core
+const char* kShadowVertex = R"(
 layout(location = 0) in vec3 position;
 uniform mat4 light_vp;
 void main() { gl_Position = light_vp * vec4(position, 1.0); })";
-const char* kShadowFragment = R"(#version 330 core
+const char* kShadowFragment = R"(
 void main() {})";
+
+// the terrain's light map, drawn once from above: Lambert x the shadow map's verdict
+const char* kBakeVertex = R"(
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+uniform mat4 top_view;  // world xy -> the light map
+out vec3 world_pos;
+out vec3 world_normal;
+void main() {
+  world_pos = position;
+  world_normal = normal;
+  gl_Position = top_view * vec4(position.xy, 0.0, 1.0);
+})";
+const char* kBakeFragment = R"(
+in vec3 world_pos;
+in vec3 world_normal;
+uniform vec3 sun_dir;
+uniform int use_shadow;
+uniform mat4 light_vp;
+uniform sampler2DShadow shadow_map;
+layout(location = 0) out vec4 light;
+void main() {
+  float l = max(dot(normalize(world_normal), sun_dir), 0.0);
+  if (use_shadow != 0 && l > 0.0) {
+    vec3 sc = (light_vp * vec4(world_pos, 1.0)).xyz * 0.5 + 0.5;
+    l *= texture(shadow_map, vec3(sc.xy, sc.z - 0.0004));
+  }
+  light = vec4(l, 0.0, 0.0, 1.0);
+})";
 
 GLuint compile(GLenum type, const char* src) {
   const GLuint s = glCreateShader(type);
@@ -144,9 +190,12 @@ GLuint compile(GLenum type, const char* src) {
   return s;
 }
 
-GLuint link(const char* vs, const char* fs) {
+// Compiles and links a program from GLSL bodies, each prefixed with the version and `defines`.
+GLuint link(const char* vs, const char* fs, const std::string& defines = "") {
+  const std::string head = "#version 330 core\n" + defines;
   const GLuint prog = glCreateProgram();
-  const GLuint v = compile(GL_VERTEX_SHADER, vs), f = compile(GL_FRAGMENT_SHADER, fs);
+  const GLuint v = compile(GL_VERTEX_SHADER, (head + vs).c_str());
+  const GLuint f = compile(GL_FRAGMENT_SHADER, (head + fs).c_str());
   glAttachShader(prog, v);
   glAttachShader(prog, f);
   glLinkProgram(prog);
@@ -194,40 +243,45 @@ struct GlDraw {
   GLuint vao = 0, vbo = 0, ibo = 0;
   GLsizei count = 0;
   Eigen::Vector3f albedo;
+  std::vector<float> vertices;  // kept for the rocks, whose shadow factors are set after baking
 };
 
 constexpr int kTileCells = 32;
+constexpr int kFloatsPerVertex = 8;  // position, normal, id, shadow factor
+
+// A linked program and its uniform locations, looked up once.
+struct Program {
+  GLuint id = 0;
+  std::map<std::string, GLint> uniforms;
+  GLint operator()(const char* name) {
+    auto it = uniforms.find(name);
+    if (it == uniforms.end()) it = uniforms.emplace(name, glGetUniformLocation(id, name)).first;
+    return it->second;
+  }
+};
 
 }  // namespace
 
 struct Renderer::Gl {
   OSMesaContext ctx = nullptr;
   std::vector<unsigned char> default_buffer;
-  GLuint program = 0, fbo = 0, colour_rb = 0, depthid_rb = 0, depth_rb = 0;
-  GLuint shadow_program = 0, shadow_fbo = 0, shadow_tex = 0;
-  Eigen::Matrix4f light_vp = Eigen::Matrix4f::Identity();
+  GLuint fbo = 0, colour_rb = 0, depthid_rb = 0, depth_rb = 0, light_map = 0;
+  Program terrain_program[2], object_program[2];  // [ground truth]
+  Eigen::Vector4f light_map_xy;
   GlDraw terrain, rocks, rover;
   std::vector<Tile> tiles;
   std::vector<std::pair<float, const Tile*>> shown;  // visible tiles by distance, this view
-  std::map<std::string, GLint> uniforms;
-  std::vector<unsigned char> rgba;
-  std::vector<float> depthid;
-  std::vector<float> accum;           // sub-frame colour sum
+  cv::Mat rgba;                       // CV_8UC4, top row first (the view is drawn upside down)
+  cv::Mat depthid;                    // CV_32FC2 (linear depth, id), top row first
+  cv::Mat accum;                      // CV_32FC4 sub-frame colour sum (motion blur)
   std::vector<float> normal_table;    // 65536 standard normal draws (sensor noise)
   std::vector<float> sigma_of_level;  // noise sigma (grey) by signal level 0..255
   cv::Mat render_rays;                // normalised rays of the rendered (undistorted) camera
-  GLint loc(const char* name) {
-    auto it = uniforms.find(name);
-    if (it == uniforms.end())
-      it = uniforms.emplace(name, glGetUniformLocation(program, name)).first;
-    return it->second;
-  }
 };
 
 namespace {
 
-GlDraw upload(const std::vector<float>& v, const std::vector<uint32_t>& idx,
-              Eigen::Vector3f albedo) {
+GlDraw upload(std::vector<float> v, const std::vector<uint32_t>& idx, Eigen::Vector3f albedo) {
   GlDraw d;
   d.albedo = albedo;
   glGenVertexArrays(1, &d.vao);
@@ -240,19 +294,22 @@ GlDraw upload(const std::vector<float>& v, const std::vector<uint32_t>& idx,
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, d.ibo);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(uint32_t)),
                idx.data(), GL_STATIC_DRAW);
-  for (int a = 0; a < 3; ++a) glEnableVertexAttribArray(a);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float), nullptr);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float),
-                        reinterpret_cast<void*>(3 * sizeof(float)));
-  glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, 7 * sizeof(float),
-                        reinterpret_cast<void*>(6 * sizeof(float)));
+  const int sizes[] = {3, 3, 1, 1};
+  size_t offset = 0;
+  for (GLuint a = 0; a < 4; ++a) {
+    glEnableVertexAttribArray(a);
+    glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, kFloatsPerVertex * sizeof(float),
+                          reinterpret_cast<void*>(offset * sizeof(float)));
+    offset += static_cast<size_t>(sizes[a]);
+  }
   d.count = static_cast<GLsizei>(idx.size());
+  d.vertices = std::move(v);
   return d;
 }
 
 void push_vertex(std::vector<float>& v, const Eigen::Vector3f& p, const Eigen::Vector3f& n,
                  float id) {
-  v.insert(v.end(), {p.x(), p.y(), p.z(), n.x(), n.y(), n.z(), id});
+  v.insert(v.end(), {p.x(), p.y(), p.z(), n.x(), n.y(), n.z(), id, 1.f});
 }
 
 // Sample positions i0, i0 + s, ... up to and including i1.
@@ -269,7 +326,7 @@ GlDraw build_terrain(const Terrain& t, std::vector<Tile>& tiles) {
   const Mesh full = t.mesh(1);
   const int n = t.samples();
   std::vector<float> v;
-  v.reserve(full.vertices.size() * 7 * 3 / 2);
+  v.reserve(full.vertices.size() * kFloatsPerVertex * 3 / 2);
   for (size_t i = 0; i < full.vertices.size(); ++i)
     push_vertex(v, full.vertices[i], full.normals[i], 0.f);
   auto vid = [&](int i, int j) { return static_cast<uint32_t>(j * n + i); };
@@ -292,18 +349,20 @@ GlDraw build_terrain(const Terrain& t, std::vector<Tile>& tiles) {
             idx.insert(idx.end(), {p, q, d, p, d, c});
           }
         // skirts: each edge segment hangs a vertical strip below the surface, deep enough to
-        // cover the gap to a neighbour drawn at another stride
+        // cover the gap to a neighbour drawn at another stride; both windings, as a crack can
+        // be seen from either side (the view culls back faces)
         const float depth = static_cast<float>(0.05 + 0.5 * s * t.spacing());
         auto skirt = [&](const std::vector<uint32_t>& edge) {
           for (size_t k = 0; k + 1 < edge.size(); ++k) {
             const uint32_t a = edge[k], b = edge[k + 1];
-            const uint32_t base = static_cast<uint32_t>(v.size() / 7);
+            const uint32_t base = static_cast<uint32_t>(v.size() / kFloatsPerVertex);
             for (uint32_t e : {a, b}) {
               Eigen::Vector3f p = full.vertices[e];
               p.z() -= depth;
               push_vertex(v, p, full.normals[e], 0.f);
             }
             idx.insert(idx.end(), {a, b, base + 1, a, base + 1, base});
+            idx.insert(idx.end(), {a, base + 1, b, a, base, base + 1});
           }
         };
         std::vector<uint32_t> south, north, west, east;
@@ -343,7 +402,7 @@ GlDraw build_rocks(const World& world, std::vector<Tile>& tiles) {
     for (const Rock* r : by_tile[k]) {
       Mesh m;
       append_transformed(m, r->mesh, world.rock_pose(*r).cast<float>());
-      const uint32_t base = static_cast<uint32_t>(v.size() / 7);
+      const uint32_t base = static_cast<uint32_t>(v.size() / kFloatsPerVertex);
       for (size_t i = 0; i < m.vertices.size(); ++i) {
         push_vertex(v, m.vertices[i], m.normals[i], static_cast<float>(r->id));
         tiles[k].box.add(m.vertices[i]);
@@ -395,6 +454,49 @@ Eigen::Matrix4f sun_view_projection(const Eigen::Vector3f& sun, const Box& box) 
   return M;
 }
 
+// The fraction of a 2x2 texel footprint of the sun's depth map that sees `p` (bilinear
+// percentage-closer filtering, as sampler2DShadow with GL_LINEAR does).
+float sun_sees(const std::vector<float>& depth, int size, const Eigen::Matrix4f& light_vp,
+               const Eigen::Vector3f& p, float bias) {
+  const Eigen::Vector4f c = light_vp * Eigen::Vector4f(p.x(), p.y(), p.z(), 1.f);
+  const float x = (0.5f * c.x() + 0.5f) * size - 0.5f, y = (0.5f * c.y() + 0.5f) * size - 0.5f;
+  const float z = 0.5f * c.z() + 0.5f - bias;
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  const float fx = x - x0, fy = y - y0;
+  auto lit = [&](int i, int j) {
+    i = std::clamp(i, 0, size - 1);
+    j = std::clamp(j, 0, size - 1);
+    return z <= depth[static_cast<size_t>(j) * size + i] ? 1.f : 0.f;
+  };
+  return (1 - fy) * ((1 - fx) * lit(x0, y0) + fx * lit(x0 + 1, y0)) +
+         fy * ((1 - fx) * lit(x0, y0 + 1) + fx * lit(x0 + 1, y0 + 1));
+}
+
+void draw_range(const Range& r) {
+  if (r.count)
+    glDrawElements(GL_TRIANGLES, r.count, GL_UNSIGNED_INT,
+                   reinterpret_cast<void*>(r.first * sizeof(uint32_t)));
+}
+
+// A colour texture with a framebuffer around it, for the passes drawn once at start.
+GLuint texture_target(GLenum format, int size, GLuint& fbo) {
+  GLuint tex;
+  glGenTextures(1, &tex);
+  glBindTexture(GL_TEXTURE_2D, tex);
+  glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(format), size, size, 0, GL_RED,
+               GL_UNSIGNED_BYTE, nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glGenFramebuffers(1, &fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex, 0);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw std::runtime_error("renderer: a start-up framebuffer is incomplete");
+  return tex;
+}
+
 }  // namespace
 
 Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
@@ -422,7 +524,11 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
   info_ = std::string(reinterpret_cast<const char*>(glGetString(GL_VENDOR))) + " / " +
           reinterpret_cast<const char*>(glGetString(GL_RENDERER)) + " / " +
           reinterpret_cast<const char*>(glGetString(GL_VERSION));
-  gl_->program = link(kVertex, kFragment);
+  for (int gt = 0; gt < 2; ++gt) {
+    const std::string defines = gt ? "#define GROUND_TRUTH\n" : "";
+    gl_->terrain_program[gt].id = link(kTerrainVertex, kFragment, defines + "#define TERRAIN\n");
+    gl_->object_program[gt].id = link(kObjectVertex, kFragment, defines);
+  }
   std::normal_distribution<float> normal(0.f, 1.f);
   gl_->normal_table.resize(65536);
   for (float& z : gl_->normal_table) z = normal(noise_);
@@ -476,108 +582,166 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
 
   terrain_spacing_ = static_cast<float>(world.terrain().spacing());
   gl_->terrain = build_terrain(world.terrain(), gl_->tiles);
+  gl_->terrain.vertices.clear();
   gl_->rocks = build_rocks(world, gl_->tiles);
   gl_->rover = build_mesh(world.rover_mesh(), static_cast<float>(kRoverId), {0.8f, 0.8f, 0.78f});
+  gl_->rover.vertices.clear();
+  bake_light(world);
+  glBindFramebuffer(GL_FRAMEBUFFER, gl_->fbo);
+  glViewport(0, 0, p.width_px, p.height_px);
   glEnable(GL_DEPTH_TEST);
+  glFrontFace(GL_CW);  // the view is drawn upside down (rows top first): CCW shows as CW
+}
 
-  // the sun's shadows on the static world (terrain and rocks), baked once
-  if (p.shadow_map_px > 0) {
-    Box all;
-    for (const Tile& t : gl_->tiles) all.add(t.box.lo), all.add(t.box.hi);
-    gl_->light_vp = sun_view_projection(sun_direction(p), all);
-    gl_->shadow_program = link(kShadowVertex, kShadowFragment);
-    glGenTextures(1, &gl_->shadow_tex);
-    glBindTexture(GL_TEXTURE_2D, gl_->shadow_tex);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, p.shadow_map_px, p.shadow_map_px, 0,
-                 GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+// The sun's light on the static world, computed once: a shadow map from the sun (terrain and
+// rocks), then the terrain's light map drawn from above, and each rock vertex's shadow factor.
+void Renderer::bake_light(const World& world) {
+  const Eigen::Vector3f sun = sun_direction(p_);
+  Box all;
+  for (const Tile& t : gl_->tiles) all.add(t.box.lo), all.add(t.box.hi);
+  const Eigen::Matrix4f light_vp = sun_view_projection(sun, all);
+  const int ns = p_.shadow_map_px;
+  GLuint shadow_tex = 0, shadow_fbo = 0;
+  std::vector<float> shadow_depth;
+  if (ns > 0) {
+    const GLuint program = link(kShadowVertex, kShadowFragment);
+    glGenTextures(1, &shadow_tex);
+    glBindTexture(GL_TEXTURE_2D, shadow_tex);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, ns, ns, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+                 nullptr);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
-    glGenFramebuffers(1, &gl_->shadow_fbo);
-    glBindFramebuffer(GL_FRAMEBUFFER, gl_->shadow_fbo);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, gl_->shadow_tex, 0);
+    glGenFramebuffers(1, &shadow_fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, shadow_tex, 0);
     glDrawBuffer(GL_NONE);
     glReadBuffer(GL_NONE);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
       throw std::runtime_error("renderer: the shadow-map framebuffer is incomplete");
-    glViewport(0, 0, p.shadow_map_px, p.shadow_map_px);
+    glViewport(0, 0, ns, ns);
+    glEnable(GL_DEPTH_TEST);
     glClear(GL_DEPTH_BUFFER_BIT);
     glEnable(GL_POLYGON_OFFSET_FILL);
     glPolygonOffset(1.5f, 2.f);
-    glUseProgram(gl_->shadow_program);
-    glUniformMatrix4fv(glGetUniformLocation(gl_->shadow_program, "light_vp"), 1, GL_FALSE,
-                       gl_->light_vp.data());
+    glUseProgram(program);
+    glUniformMatrix4fv(glGetUniformLocation(program, "light_vp"), 1, GL_FALSE, light_vp.data());
     for (const GlDraw* d : {&gl_->terrain, &gl_->rocks}) {
       if (!d->count) continue;
       glBindVertexArray(d->vao);
-      for (const Tile& t : gl_->tiles) {
-        const Range& r = d == &gl_->terrain ? t.levels.front() : t.rocks;
-        if (r.count)
-          glDrawElements(GL_TRIANGLES, r.count, GL_UNSIGNED_INT,
-                         reinterpret_cast<void*>(r.first * sizeof(uint32_t)));
-      }
+      for (const Tile& t : gl_->tiles) draw_range(d == &gl_->terrain ? t.levels.front() : t.rocks);
     }
-    glFinish();
     glDisable(GL_POLYGON_OFFSET_FILL);
+    glDeleteProgram(program);
+    shadow_depth.resize(static_cast<size_t>(ns) * ns);
+    glGetTexImage(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT, GL_FLOAT, shadow_depth.data());
   }
-  glViewport(0, 0, p.width_px, p.height_px);
+
+  // the terrain's light map: Lambert x shadow at each texel's ground point, seen from above
+  const Terrain& terrain = world.terrain();
+  const int nl = p_.light_map_px;
+  GLuint bake_fbo = 0;
+  gl_->light_map = texture_target(GL_R8, nl, bake_fbo);
+  const float half = static_cast<float>(terrain.half_size());
+  Eigen::Matrix4f top = Eigen::Matrix4f::Identity();  // world xy in [-half, half]^2 -> clip
+  top(0, 0) = top(1, 1) = 1 / half;
+  gl_->light_map_xy = Eigen::Vector4f(0.5f / half, 0.5f / half, 0.5f, 0.5f);
+  const GLuint bake = link(kBakeVertex, kBakeFragment);
+  glViewport(0, 0, nl, nl);
+  glDisable(GL_DEPTH_TEST);
+  glClearColor(1, 0, 0, 1);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glUseProgram(bake);
+  glUniformMatrix4fv(glGetUniformLocation(bake, "top_view"), 1, GL_FALSE, top.data());
+  glUniformMatrix4fv(glGetUniformLocation(bake, "light_vp"), 1, GL_FALSE, light_vp.data());
+  glUniform3f(glGetUniformLocation(bake, "sun_dir"), sun.x(), sun.y(), sun.z());
+  glUniform1i(glGetUniformLocation(bake, "use_shadow"), ns > 0);
+  glUniform1i(glGetUniformLocation(bake, "shadow_map"), 0);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, shadow_tex);
+  glBindVertexArray(gl_->terrain.vao);
+  for (const Tile& t : gl_->tiles) draw_range(t.levels.front());
+  glFinish();
+  glDeleteProgram(bake);
+  glDeleteFramebuffers(1, &bake_fbo);
+  if (shadow_tex) {
+    glDeleteFramebuffers(1, &shadow_fbo);
+    glDeleteTextures(1, &shadow_tex);
+  }
+
+  // rock vertices: the shadow map's verdict a little off the face (away from its own depth) and
+  // never below the ground (a buried vertex would darken the visible face above it)
+  if (ns > 0 && gl_->rocks.count) {
+    std::vector<float>& v = gl_->rocks.vertices;
+    const float bias = 0.0004f, lift = 0.01f;
+    for (size_t i = 0; i < v.size(); i += kFloatsPerVertex) {
+      Eigen::Vector3f q = Eigen::Vector3f(v[i], v[i + 1], v[i + 2]) +
+                          lift * Eigen::Vector3f(v[i + 3], v[i + 4], v[i + 5]);
+      q.z() = std::max(q.z(), static_cast<float>(terrain.height(q.x(), q.y())) + lift);
+      v[i + 7] = sun_sees(shadow_depth, ns, light_vp, q, bias);
+    }
+    glBindBuffer(GL_ARRAY_BUFFER, gl_->rocks.vbo);
+    glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(v.size() * sizeof(float)),
+                    v.data());
+  }
+  gl_->rocks.vertices.clear();
+  gl_->rocks.vertices.shrink_to_fit();
 }
 
 Renderer::~Renderer() {
   if (gl_ && gl_->ctx) OSMesaDestroyContext(gl_->ctx);
 }
 
-void Renderer::draw_scene(const View& view_pose) {
+void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
   const int w = p_.width_px, h = p_.height_px;
   glBindFramebuffer(GL_FRAMEBUFFER, gl_->fbo);
-  const float clear_colour[4] = {kZenith.x() / 255.f, kZenith.y() / 255.f, kZenith.z() / 255.f,
-                                 1.f};
-  const float clear_depthid[4] = {0.f, static_cast<float>(kSkyId), 0.f, 0.f};
+  const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  glDrawBuffers(ground_truth ? 2 : 1, bufs);
+  const float clear_colour[4] = {0.f, 0.f, 0.f, 0.f};  // alpha 0: the sky, filled in later
   glClearBufferfv(GL_COLOR, 0, clear_colour);
-  glClearBufferfv(GL_COLOR, 1, clear_depthid);
+  if (ground_truth) {
+    const float clear_depthid[4] = {0.f, static_cast<float>(kSkyId), 0.f, 0.f};
+    glClearBufferfv(GL_COLOR, 1, clear_depthid);
+  }
   glClear(GL_DEPTH_BUFFER_BIT);
 
-  // view: world -> OpenCV camera -> GL camera (y and z flipped); projection from intrinsics
+  // view: world -> OpenCV camera -> GL camera (y and z flipped); projection from intrinsics,
+  // with image rows top first (GL's y flipped once more), so readback needs no flip
   const Eigen::Isometry3d X_CW = view_pose.X_WC.inverse();
   Eigen::Matrix4f cv2gl = Eigen::Matrix4f::Identity();
   cv2gl(1, 1) = cv2gl(2, 2) = -1;
-  const Eigen::Matrix4f view = cv2gl * to_gl(X_CW);
   const float n = static_cast<float>(p_.near_m), f = static_cast<float>(p_.far_m);
   Eigen::Matrix4f P = Eigen::Matrix4f::Zero();
   P(0, 0) = static_cast<float>(2 * Kr_.fx / w);
   P(0, 2) = static_cast<float>(1 - 2 * (Kr_.cx + 0.5) / w);
-  P(1, 1) = static_cast<float>(2 * Kr_.fy / h);
-  P(1, 2) = static_cast<float>(2 * (Kr_.cy + 0.5) / h - 1);
+  P(1, 1) = static_cast<float>(-2 * Kr_.fy / h);
+  P(1, 2) = static_cast<float>(1 - 2 * (Kr_.cy + 0.5) / h);
   P(2, 2) = -(f + n) / (f - n);
   P(2, 3) = -2 * f * n / (f - n);
   P(3, 2) = -1;
-  glUseProgram(gl_->program);
-  glUniformMatrix4fv(gl_->loc("view"), 1, GL_FALSE, view.data());
-  glUniformMatrix4fv(gl_->loc("projection"), 1, GL_FALSE, P.data());
+  const Eigen::Matrix4f view_projection = P * cv2gl * to_gl(X_CW);
   const Eigen::Vector3f sun = sun_direction(p_);
-  glUniform3f(gl_->loc("sun_dir"), sun.x(), sun.y(), sun.z());
-  glUniform3f(gl_->loc("sky"), kHorizon.x(), kHorizon.y(), kHorizon.z());
-  glUniform1f(gl_->loc("haze"), static_cast<float>(p_.haze_optical_depth));
   const Eigen::Vector3f eye = view_pose.X_WC.translation().cast<float>();
-  glUniform3f(gl_->loc("eye"), eye.x(), eye.y(), eye.z());
-  glUniform1i(gl_->loc("use_shadow"), gl_->shadow_tex ? 1 : 0);
-  if (gl_->shadow_tex) {
-    glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D, gl_->shadow_tex);
-    glUniform1i(gl_->loc("shadow_map"), 0);
-    glUniformMatrix4fv(gl_->loc("light_vp"), 1, GL_FALSE, gl_->light_vp.data());
-  }
-  auto use = [&](const GlDraw& d, const Eigen::Matrix4f& model) {
-    glUniformMatrix4fv(gl_->loc("model"), 1, GL_FALSE, model.data());
-    glUniform3f(gl_->loc("albedo"), d.albedo.x(), d.albedo.y(), d.albedo.z());
+  const Eigen::Vector3f forward = view_pose.X_WC.linear().col(2).cast<float>();
+  auto common = [&](Program& prog, const GlDraw& d, const Eigen::Matrix4f* model) {
+    glUseProgram(prog.id);
+    glUniformMatrix4fv(prog("view_projection"), 1, GL_FALSE, view_projection.data());
+    glUniform3f(prog("sky"), kHorizon.x(), kHorizon.y(), kHorizon.z());
+    glUniform1f(prog("haze"), static_cast<float>(p_.haze_optical_depth));
+    glUniform3f(prog("eye"), eye.x(), eye.y(), eye.z());
+    glUniform3f(prog("albedo"), d.albedo.x(), d.albedo.y(), d.albedo.z());
+    if (ground_truth) glUniform3f(prog("forward"), forward.x(), forward.y(), forward.z());
+    if (model) {
+      glUniformMatrix4fv(prog("model"), 1, GL_FALSE, model->data());
+      glUniform3f(prog("sun_dir"), sun.x(), sun.y(), sun.z());
+    }
     glBindVertexArray(d.vao);
   };
   auto draw = [&](const Range& r, size_t& counter) {
-    glDrawElements(GL_TRIANGLES, r.count, GL_UNSIGNED_INT,
-                   reinterpret_cast<void*>(r.first * sizeof(uint32_t)));
+    draw_range(r);
     counter += static_cast<size_t>(r.count) / 3;
   };
 
@@ -616,8 +780,11 @@ void Renderer::draw_scene(const View& view_pose) {
   std::sort(shown.begin(), shown.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
   const float fx = static_cast<float>(Kr_.fx);
+  const int gt = ground_truth ? 1 : 0;
+  const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
+  glEnable(GL_CULL_FACE);
   if (gl_->rocks.count) {  // rocks first: they hide terrain; those under rock_min_px are left out
-    use(gl_->rocks, Eigen::Matrix4f::Identity());
+    common(gl_->object_program[gt], gl_->rocks, &identity);
     for (const auto& [d, tile] : shown) {
       const float d_min = static_cast<float>(p_.rock_min_px) * d / fx;
       const auto last = std::partition_point(tile->diameters.begin(), tile->diameters.end(),
@@ -626,7 +793,13 @@ void Renderer::draw_scene(const View& view_pose) {
       if (n_rocks) draw({tile->rocks.first, tile->ends[n_rocks - 1]}, triangles_.rocks);
     }
   }
-  use(gl_->terrain, Eigen::Matrix4f::Identity());
+  Program& tp = gl_->terrain_program[gt];
+  common(tp, gl_->terrain, nullptr);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, gl_->light_map);
+  glUniform1i(tp("light_map"), 0);
+  const Eigen::Vector4f& lm = gl_->light_map_xy;
+  glUniform4f(tp("light_map_xy"), lm.x(), lm.y(), lm.z(), lm.w());
   for (const auto& [d, tile] : shown) {
     size_t level = 0;
     if (p_.lod_cell_px > 0) {
@@ -639,32 +812,46 @@ void Renderer::draw_scene(const View& view_pose) {
     }
     draw(tile->levels[level], triangles_.terrain);
   }
-  use(gl_->rover, to_gl(view_pose.X_WB));
+  glDisable(GL_CULL_FACE);  // the rover's mesh comes from a file: no winding is promised
+  const Eigen::Matrix4f X_WB = to_gl(view_pose.X_WB);
+  common(gl_->object_program[gt], gl_->rover, &X_WB);
   draw({0, gl_->rover.count}, triangles_.rover);
 }
 
 void Renderer::render(const Eigen::Isometry3d& X_WC, const Eigen::Isometry3d& X_WB,
                       CameraImage& out) {
   const View v{X_WC, X_WB};
-  render(v, v, out);
+  render(v, v, out, Outputs::kGroundTruth);
 }
 
-void Renderer::render(const View& open, const View& close, CameraImage& out) {
+namespace {
+
+uint64_t splitmix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+}  // namespace
+
+void Renderer::render(const View& open, const View& close, CameraImage& out, Outputs outputs) {
   const int w = p_.width_px, h = p_.height_px;
-  const size_t npx = static_cast<size_t>(w) * h;
+  const bool ground_truth = outputs == Outputs::kGroundTruth;
   if (OSMesaGetCurrentContext() != gl_->ctx)  // another renderer drew last
     OSMesaMakeCurrent(gl_->ctx, gl_->default_buffer.data(), GL_UNSIGNED_BYTE, w, h);
   triangles_ = {};
-  gl_->rgba.resize(npx * 4);
-  gl_->depthid.resize(npx * 2);
-  gl_->accum.assign(npx * 3, 0.f);
+  gl_->rgba.create(h, w, CV_8UC4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   const int subframes = std::max(1, p_.motion_blur_subframes);
+  if (subframes > 1) gl_->accum.create(h, w, CV_32FC4), gl_->accum.setTo(0);
   const Eigen::Quaterniond qc_open(open.X_WC.rotation()), qc_close(close.X_WC.rotation());
   const Eigen::Quaterniond qb_open(open.X_WB.rotation()), qb_close(close.X_WB.rotation());
   for (int s = 0; s < subframes; ++s) {
-    // sub-frames spread over the exposure; the last one is the closing pose
+    // sub-frames spread over the exposure; the last one is the closing pose, the one whose
+    // depth and ids are read
     const double a = subframes == 1 ? 1.0 : static_cast<double>(s + 1) / subframes;
+    const bool last = s + 1 == subframes;
     View v;
     v.X_WC =
         Eigen::Translation3d((1 - a) * open.X_WC.translation() + a * close.X_WC.translation()) *
@@ -672,89 +859,101 @@ void Renderer::render(const View& open, const View& close, CameraImage& out) {
     v.X_WB =
         Eigen::Translation3d((1 - a) * open.X_WB.translation() + a * close.X_WB.translation()) *
         qb_open.slerp(a, qb_close);
-    draw_scene(v);
+    draw_scene(v, ground_truth && last);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, gl_->rgba.data());
-    glReadBuffer(GL_COLOR_ATTACHMENT1);
-    glReadPixels(0, 0, w, h, GL_RG, GL_FLOAT, gl_->depthid.data());
-    // sky: from the zenith colour to the dusty horizon by the ray's elevation
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, gl_->rgba.data);
+    if (ground_truth && last) {
+      gl_->depthid.create(h, w, CV_32FC2);
+      glReadBuffer(GL_COLOR_ATTACHMENT1);
+      glReadPixels(0, 0, w, h, GL_RG, GL_FLOAT, gl_->depthid.data);
+    }
+    // sky (alpha 0): from the zenith colour to the dusty horizon by the ray's elevation
     const Eigen::Matrix3f R_WC = v.X_WC.linear().cast<float>();
     for (int r = 0; r < h; ++r) {
-      const unsigned char* src = &gl_->rgba[static_cast<size_t>(h - 1 - r) * w * 4];
-      const float* di = &gl_->depthid[static_cast<size_t>(h - 1 - r) * w * 2];
-      float* acc = &gl_->accum[static_cast<size_t>(r) * w * 3];
+      cv::Vec4b* px = gl_->rgba.ptr<cv::Vec4b>(r);
       const cv::Vec2f* ray = gl_->render_rays.ptr<cv::Vec2f>(r);
       for (int c = 0; c < w; ++c) {
-        if (di[2 * c + 1] > kSkyId - 0.5f) {
-          const Eigen::Vector3f d = R_WC * Eigen::Vector3f(ray[c][0], ray[c][1], 1.f);
-          const float up = std::max(0.f, d.z() / d.norm());
-          const Eigen::Vector3f sky = kZenith + (kHorizon - kZenith) * std::exp(-up / 0.2f);
-          for (int k = 0; k < 3; ++k) acc[3 * c + k] += sky[k];
-        } else {
-          for (int k = 0; k < 3; ++k) acc[3 * c + k] += src[4 * c + k];
-        }
+        if (px[c][3]) continue;
+        const Eigen::Vector3f d = R_WC * Eigen::Vector3f(ray[c][0], ray[c][1], 1.f);
+        const float up = std::max(0.f, d.z() / d.norm());
+        const Eigen::Vector3f sky = kZenith + (kHorizon - kZenith) * std::exp(-up / 0.2f);
+        for (int k = 0; k < 3; ++k) px[c][k] = static_cast<unsigned char>(sky[k] + 0.5f);
       }
     }
+    if (subframes > 1) cv::accumulate(gl_->rgba, gl_->accum);
   }
-  // linear depth and ids of the closing pose, rows top-down
-  out.depth_m.create(h, w, CV_32F);
-  out.instances.create(h, w, CV_16U);
-  cv::Mat depth = out.depth_m, ids = out.instances;
-  for (int r = 0; r < h; ++r) {
-    const float* di = &gl_->depthid[static_cast<size_t>(h - 1 - r) * w * 2];
-    float* dep = depth.ptr<float>(r);
-    uint16_t* id = ids.ptr<uint16_t>(r);
-    for (int c = 0; c < w; ++c) {
-      id[c] = static_cast<uint16_t>(std::lround(di[2 * c + 1]));
-      dep[c] = id[c] == kSkyId ? 0.f : di[2 * c];
+  cv::Mat colour = gl_->rgba;  // CV_8UC4, or CV_32FC4 with motion blur
+  if (subframes > 1) colour = gl_->accum * (1.0 / subframes);
+  if (ground_truth) {  // linear depth and ids of the closing pose
+    out.depth_m.create(h, w, CV_32F);
+    out.instances.create(h, w, CV_16U);
+    for (int r = 0; r < h; ++r) {
+      const cv::Vec2f* di = gl_->depthid.ptr<cv::Vec2f>(r);
+      float* dep = out.depth_m.ptr<float>(r);
+      uint16_t* id = out.instances.ptr<uint16_t>(r);
+      for (int c = 0; c < w; ++c) {
+        id[c] = static_cast<uint16_t>(std::lround(di[c][1]));
+        dep[c] = id[c] == kSkyId ? 0.f : di[c][0];
+      }
+    }
+  } else {
+    out.depth_m.release();
+    out.instances.release();
+  }
+  if (!map_.empty()) {  // radial distortion: resample the wide pinhole render
+    cv::Mat c2;
+    if (colour.type() == CV_8UC4) colour.convertTo(colour, CV_32FC4);
+    cv::remap(colour, c2, map_, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    colour = c2;
+    if (ground_truth) {
+      cv::Mat d2, i2;
+      cv::remap(out.depth_m, d2, map_, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, 0);
+      cv::remap(out.instances, i2, map_, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT,
+                kSkyId);
+      out.depth_m = d2;
+      out.instances = i2;
     }
   }
-  cv::Mat colour(h, w, CV_32FC3, gl_->accum.data());
-  if (subframes > 1) colour *= 1.0 / subframes;
-  if (!map_.empty()) {  // radial distortion: resample the wide pinhole render
-    cv::Mat c2, d2, i2;
-    cv::remap(colour, c2, map_, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-    cv::remap(depth, d2, map_, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, 0);
-    cv::remap(ids, i2, map_, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, kSkyId);
-    colour = c2;
-    depth = d2;
-    ids = i2;
-  }
-  out.depth_m = depth;
-  out.instances = ids;
+  if (colour.depth() == CV_8U)
+    sensor(colour.ptr<unsigned char>(), colour.channels(), out);
+  else
+    sensor(colour.ptr<float>(), colour.channels(), out);
+}
 
-  // sensor: gain, shot noise (Poisson, as a Gaussian of variance signal / e-per-grey) and read
-  // noise, one draw per channel, quantised to 8 bits. Standard normal draws come from a table
-  // filled by the seeded generator at start, indexed by 16 random bits per draw.
+// Sensor: gain, shot noise (Poisson, as a Gaussian of variance signal / e-per-grey) and read
+// noise, one draw per channel, quantised to 8 bits; then the grey frame. Standard normal draws
+// come from a table filled by the seeded generator at start, indexed by 16 bits of a hash of
+// (this frame's key from the generator, pixel): one hash gives a pixel's three draws.
+template <class T>
+void Renderer::sensor(const T* colour, int channels, CameraImage& out) {
+  const int w = p_.width_px, h = p_.height_px;
   out.rgb.create(h, w, CV_8UC3);
+  out.gray.create(h, w, CV_8UC1);
   const bool noisy = p_.read_noise_grey > 0 || p_.electrons_per_grey > 0;
   const float gain = static_cast<float>(p_.gain);
-  uint64_t bits = 0;
-  int left = 0;
+  const uint64_t key = noise_();
+  const float* table = gl_->normal_table.data();
+  const float* sigma = gl_->sigma_of_level.data();
   for (int r = 0; r < h; ++r) {
-    const cv::Vec3f* src = colour.ptr<cv::Vec3f>(r);
-    cv::Vec3b* dst = out.rgb.ptr<cv::Vec3b>(r);
-    for (int c = 0; c < w; ++c)
+    const T* src = colour + static_cast<size_t>(r) * w * channels;
+    unsigned char* dst = out.rgb.ptr<unsigned char>(r);
+    unsigned char* grey = out.gray.ptr<unsigned char>(r);
+    for (int c = 0; c < w; ++c) {
+      uint64_t bits = noisy ? splitmix64(key + static_cast<uint64_t>(r) * w + c) : 0;
+      int q[3];
       for (int k = 0; k < 3; ++k) {
-        float v = src[c][k] * gain;
+        float v = static_cast<float>(src[channels * c + k]) * gain;
         if (noisy) {
-          if (left == 0) bits = noise_(), left = 4;
-          const float z = gl_->normal_table[bits & 0xffff];
-          bits >>= 16;
-          --left;
           const int level = std::clamp(static_cast<int>(v), 0, 255);
-          v += gl_->sigma_of_level[static_cast<size_t>(level)] * z;
+          v += sigma[level] * table[bits & 0xffff];
+          bits >>= 16;
         }
-        dst[c][k] = static_cast<unsigned char>(std::clamp(v, 0.f, 255.f) + 0.5f);
+        q[k] = static_cast<int>(std::clamp(v, 0.f, 255.f) + 0.5f);
+        dst[3 * c + k] = static_cast<unsigned char>(q[k]);
       }
-  }
-  out.gray.create(h, w, CV_8UC1);
-  for (int r = 0; r < h; ++r) {
-    const cv::Vec3b* s = out.rgb.ptr<cv::Vec3b>(r);
-    unsigned char* d = out.gray.ptr<unsigned char>(r);
-    for (int c = 0; c < w; ++c)  // ITU-R BT.601 luma in 14-bit fixed point, as cv::COLOR_RGB2GRAY
-      d[c] = static_cast<unsigned char>((4899 * s[c][0] + 9617 * s[c][1] + 1868 * s[c][2] + 8192) >>
-                                        14);
+      // ITU-R BT.601 luma in 14-bit fixed point, as cv::COLOR_RGB2GRAY
+      grey[c] = static_cast<unsigned char>((4899 * q[0] + 9617 * q[1] + 1868 * q[2] + 8192) >> 14);
+    }
   }
 }
 

@@ -1,7 +1,8 @@
 // The rover's virtual webcam: OpenGL 3.3 core through OSMesa (Mesa's llvmpipe) into an
 // off-screen framebuffer — no display, no GPU. Draws the terrain, the rocks and the rover with a
-// procedural regolith texture, Lambert sun light and dust haze, and reads back colour, linear
-// depth and instance ids. Camera frame: x right, y down, z forward (OpenCV's).
+// procedural regolith texture, the sun's light and shadows (baked once at start: the world is
+// static) and dust haze, and reads back colour and, for ground truth, linear depth and instance
+// ids. Camera frame: x right, y down, z forward (OpenCV's).
 #pragma once
 
 #include <Eigen/Geometry>
@@ -53,11 +54,14 @@ class Renderer {
     Eigen::Isometry3d X_WC;  // camera in world
     Eigen::Isometry3d X_WB;  // rover in world
   };
-  // Renders the view from X_WC (camera in world) with the rover at X_WB.
+  // kColour fills rgb and gray only (depth_m and instances are left empty): the closed loop's
+  // camera. kGroundTruth also draws and reads back depth and ids.
+  enum class Outputs { kColour, kGroundTruth };
+  // Renders the view from X_WC (camera in world) with the rover at X_WB, ground truth included.
   void render(const Eigen::Isometry3d& X_WC, const Eigen::Isometry3d& X_WB, CameraImage& out);
   // With motion blur: the shutter opens at `open` and closes at `close`; colour is the average of
   // the scene's motion_blur_subframes renders in between, depth and ids are those at `close`.
-  void render(const View& open, const View& close, CameraImage& out);
+  void render(const View& open, const View& close, CameraImage& out, Outputs outputs);
 
   const std::string& gl_info() const { return info_; }  // vendor, renderer, version
   const Intrinsics& intrinsics() const { return K_; }
@@ -69,7 +73,11 @@ class Renderer {
 
  private:
   struct Gl;
-  void draw_scene(const View& v);  // into the framebuffer, from the undistorted camera Kr_
+  void bake_light(const World& world);
+  // into the framebuffer, from the undistorted camera Kr_
+  void draw_scene(const View& v, bool ground_truth);
+  template <class T>
+  void sensor(const T* colour, int channels, CameraImage& out);
   CameraParams p_;
   Intrinsics K_;   // the output camera
   Intrinsics Kr_;  // the rendered pinhole camera (wider than K_ when distortion is on)

@@ -101,7 +101,7 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
   };
   sim::EpisodeResult res;
   try {
-    res = sim::run_episode(sc, observer);
+    res = sim::run_episode(sc, observer, {}, sim::Renderer::Outputs::kGroundTruth);
   } catch (const std::exception& e) {
     throw InputError(o.scenario + ": " + e.what());
   }

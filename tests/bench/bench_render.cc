@@ -16,28 +16,35 @@ static sim::Scenario default_world() {
   return sim::read_scenario<sim::Scenario>(sim::load_layered(path, {}), path);
 }
 
-// args: lod_cell_px (0 = full detail everywhere, 8 = the default), shadows off/on
+// args: lod_cell_px (0 = full detail everywhere, 8 = the default), shadows off/on, ground truth
+// (depth and ids) off/on
 static void BM_RenderFrame(benchmark::State& st) {
   sim::Scenario s = default_world();
   if (st.range(0) >= 0) s.camera.lod_cell_px = static_cast<double>(st.range(0));
   if (!st.range(1)) s.camera.shadow_map_px = 0;
+  if (getenv("RMP")) s.camera.rock_min_px = atof(getenv("RMP"));
   sim::World w(s);
   sim::Renderer r(s.camera, w, 1);
-  const Eigen::Isometry3d X_BC = sim::camera_in_body(s.camera);
+  const sim::Renderer::View v{w.rover().X_WB * sim::camera_in_body(s.camera), w.rover().X_WB};
+  const auto outputs =
+      st.range(2) ? sim::Renderer::Outputs::kGroundTruth : sim::Renderer::Outputs::kColour;
   sim::CameraImage img;
   for (auto _ : st) {
-    r.render(w.rover().X_WB * X_BC, w.rover().X_WB, img);
+    r.render(v, v, img, outputs);
     benchmark::DoNotOptimize(img.gray.data);
   }
   st.counters["terrain_tri"] = static_cast<double>(r.last_triangles().terrain);
   st.counters["rock_tri"] = static_cast<double>(r.last_triangles().rocks);
 }
 BENCHMARK(BM_RenderFrame)
-    ->ArgNames({"lod", "shadows"})
-    ->Args({0, 0})
-    ->Args({0, 1})
-    ->Args({8, 0})
-    ->Args({8, 1})
+    ->ArgNames({"lod", "shadows", "gt"})
+    ->Args({0, 1, 0})
+    ->Args({8, 0, 0})
+    ->Args({8, 1, 0})
+    ->Args({8, 1, 1})
+    ->Args({16, 1, 0})
+    ->Args({32, 1, 0})
+    ->Args({64, 1, 0})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);
 
