@@ -23,10 +23,12 @@ struct CameraParams {
   double exposure_ms = 30;         // shutter open time (motion blur)
   double k1 = 0.0, k2 = 0.0;       // radial distortion (Brown: r' = r (1 + k1 r^2 + k2 r^4))
   // rendering cost
-  double lod_cell_px = 8.0;  // coarsen terrain cells that project smaller than this; 0 = off
-  double rock_min_px = 1.0;  // rocks that project smaller than this are not drawn; 0 = all
-  int shadow_map_px = 2048;  // baked sun shadow map side; 0 = no shadows
-  int light_map_px = 2048;   // baked terrain light map side, over the whole terrain
+  double lod_error_px = 1.0;     // terrain level of detail: the coarsest grid whose height error
+                                 // projects under this; 0 = full detail
+  double rock_min_px = 1.0;      // rocks that project smaller than this are not drawn; 0 = all
+  double rock_coarse_px = 12.0;  // ... smaller than this are drawn as a coarse hull; 0 = never
+  int shadow_map_px = 2048;      // baked sun shadow map side; 0 = no shadows
+  int light_map_px = 2048;       // baked terrain light map side, over the whole terrain
 };
 template <class V>
 void visit_fields(CameraParams& p, V& v) {
@@ -52,10 +54,14 @@ void visit_fields(CameraParams& p, V& v) {
   v.field({"exposure_ms", 0, 1000, "ms", "exposure time for motion blur"}, p.exposure_ms);
   v.field({"k1", -1, 1, "", "radial distortion r^2 coefficient"}, p.k1);
   v.field({"k2", -1, 1, "", "radial distortion r^4 coefficient"}, p.k2);
-  v.field({"lod_cell_px", 0, 64, "px", "terrain level of detail threshold (0 = full detail)"},
-          p.lod_cell_px);
+  v.field({"lod_error_px", 0, 64, "px",
+           "terrain level of detail: largest projected height error (0 = full detail)"},
+          p.lod_error_px);
   v.field({"rock_min_px", 0, 64, "px", "smallest rock drawn, projected diameter (0 = all)"},
           p.rock_min_px);
+  v.field({"rock_coarse_px", 0, 256, "px",
+           "rocks projecting smaller are drawn with a coarse hull (0 = never)"},
+          p.rock_coarse_px);
   v.field({"shadow_map_px", 0, 8192, "px", "baked shadow map size (0 = no shadows)"},
           p.shadow_map_px);
   v.field({"light_map_px", 16, 8192, "px", "baked terrain light map size (over the terrain)"},

@@ -232,11 +232,14 @@ struct Range {  // a run of indices in an element buffer
 // skirts along its edges so that neighbours at other strides leave no cracks) and the rocks
 // whose centre lies on it.
 struct Tile {
-  Box box;                       // terrain and its rocks
-  std::vector<Range> levels;     // by stride 1, 2, 4, ...
-  Range rocks;                   // sorted by decreasing diameter
-  std::vector<float> diameters;  // of those rocks
-  std::vector<GLsizei> ends;     // index count up to and including each rock
+  Box box;                           // terrain and its rocks
+  std::vector<Range> levels;         // by stride 1, 2, 4, ...
+  std::vector<float> level_error;    // by stride: largest height gap to the full grid (m)
+  Range rocks;                       // sorted by decreasing diameter
+  Range coarse;                      // the same rocks, coarse stand-ins, in the same order
+  std::vector<float> diameters;      // of those rocks
+  std::vector<GLsizei> ends;         // index count up to and including each rock
+  std::vector<GLsizei> coarse_ends;  // the same in `coarse`
 };
 
 struct GlDraw {
@@ -246,8 +249,9 @@ struct GlDraw {
   std::vector<float> vertices;  // kept for the rocks, whose shadow factors are set after baking
 };
 
-constexpr int kTileCells = 32;
-constexpr int kFloatsPerVertex = 8;  // position, normal, id, shadow factor
+constexpr int kTileCells = 16;
+constexpr float kSkirtMargin = 0.02f;  // m, skirt depth beyond the gap it covers
+constexpr int kFloatsPerVertex = 8;    // position, normal, id, shadow factor
 
 // A linked program and its uniform locations, looked up once.
 struct Program {
@@ -339,20 +343,39 @@ GlDraw build_terrain(const Terrain& t, std::vector<Tile>& tiles) {
       const int j0 = tj * kTileCells, j1 = std::min(cells, j0 + kTileCells);
       for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i) tile.box.add(full.vertices[vid(i, j)]);
+      float deepest = 0;
       for (int s = 1; s <= kTileCells; s *= 2) {
         Range r{idx.size(), 0};
         const std::vector<int> xs = samples(i0, i1, s), ys = samples(j0, j1, s);
+        float error = 0;  // largest height gap between this level and the full grid
+        auto z = [&](int i, int j) { return full.vertices[vid(i, j)].z(); };
         for (size_t b = 0; b + 1 < ys.size(); ++b)
           for (size_t a = 0; a + 1 < xs.size(); ++a) {
             const uint32_t p = vid(xs[a], ys[b]), q = vid(xs[a + 1], ys[b]);
             const uint32_t c = vid(xs[a], ys[b + 1]), d = vid(xs[a + 1], ys[b + 1]);
             idx.insert(idx.end(), {p, q, d, p, d, c});
+            // the coarse cell's two triangles (diagonal p-d) against each full-grid vertex
+            const float zp = z(xs[a], ys[b]), zq = z(xs[a + 1], ys[b]);
+            const float zc = z(xs[a], ys[b + 1]), zd = z(xs[a + 1], ys[b + 1]);
+            for (int j = ys[b]; j <= ys[b + 1]; ++j)
+              for (int i = xs[a]; i <= xs[a + 1]; ++i) {
+                const float u =
+                    static_cast<float>(i - xs[a]) / static_cast<float>(xs[a + 1] - xs[a]);
+                const float w =
+                    static_cast<float>(j - ys[b]) / static_cast<float>(ys[b + 1] - ys[b]);
+                const float coarse = u >= w ? zp + u * (zq - zp) + w * (zd - zq)
+                                            : zp + w * (zc - zp) + u * (zd - zc);
+                error = std::max(error, std::abs(z(i, j) - coarse));
+              }
           }
+        tile.level_error.push_back(error);
         // skirts: each edge segment hangs a vertical strip below the surface, deep enough to
-        // cover the gap to a neighbour drawn at another stride; both windings, as a crack can
-        // be seen from either side (the view culls back faces)
-        const float depth = static_cast<float>(0.05 + 0.5 * s * t.spacing());
-        auto skirt = [&](const std::vector<uint32_t>& edge) {
+        // cover the gap to a neighbour drawn at another stride. A crack is only ever seen from
+        // outside the tile whose skirt fills it, so skirts face outwards (the view culls back
+        // faces): walking the edge from a to b, the tile lies on the left for `outward`
+        const float depth = 2 * error + kSkirtMargin;
+        deepest = std::max(deepest, depth);
+        auto skirt = [&](const std::vector<uint32_t>& edge, bool outward) {
           for (size_t k = 0; k + 1 < edge.size(); ++k) {
             const uint32_t a = edge[k], b = edge[k + 1];
             const uint32_t base = static_cast<uint32_t>(v.size() / kFloatsPerVertex);
@@ -361,19 +384,24 @@ GlDraw build_terrain(const Terrain& t, std::vector<Tile>& tiles) {
               p.z() -= depth;
               push_vertex(v, p, full.normals[e], 0.f);
             }
-            idx.insert(idx.end(), {a, b, base + 1, a, base + 1, base});
-            idx.insert(idx.end(), {a, base + 1, b, a, base, base + 1});
+            if (outward)
+              idx.insert(idx.end(), {a, b, base + 1, a, base + 1, base});
+            else
+              idx.insert(idx.end(), {a, base + 1, b, a, base, base + 1});
           }
         };
         std::vector<uint32_t> south, north, west, east;
         for (int x : xs) south.push_back(vid(x, j0)), north.push_back(vid(x, j1));
         for (int y : ys) west.push_back(vid(i0, y)), east.push_back(vid(i1, y));
-        for (const auto* e : {&south, &north, &west, &east}) skirt(*e);
+        skirt(south, false);  // edges run along +x or +y: the tile is left of north and west
+        skirt(north, true);
+        skirt(west, true);
+        skirt(east, false);
         r.count = static_cast<GLsizei>(idx.size() - r.first);
         tile.levels.push_back(r);
         if (s >= std::max(i1 - i0, j1 - j0)) break;
       }
-      tile.box.lo.z() -= 0.05f + 0.5f * kTileCells * static_cast<float>(t.spacing());
+      tile.box.lo.z() -= deepest;
       tiles.push_back(tile);
     }
   return upload(v, idx, {0.655f, 0.427f, 0.353f});  // DOMAIN.md 3: soil (167, 109, 90)
@@ -397,21 +425,31 @@ GlDraw build_rocks(const World& world, std::vector<Tile>& tiles) {
                      [](const Rock* a, const Rock* b) { return a->diameter_m > b->diameter_m; });
   std::vector<float> v;
   std::vector<uint32_t> idx;
-  for (size_t k = 0; k < tiles.size(); ++k) {
-    tiles[k].rocks.first = idx.size();
-    for (const Rock* r : by_tile[k]) {
-      Mesh m;
-      append_transformed(m, r->mesh, world.rock_pose(*r).cast<float>());
-      const uint32_t base = static_cast<uint32_t>(v.size() / kFloatsPerVertex);
-      for (size_t i = 0; i < m.vertices.size(); ++i) {
-        push_vertex(v, m.vertices[i], m.normals[i], static_cast<float>(r->id));
-        tiles[k].box.add(m.vertices[i]);
-      }
-      for (uint32_t i : m.indices) idx.push_back(base + i);
-      tiles[k].diameters.push_back(static_cast<float>(r->diameter_m));
-      tiles[k].ends.push_back(static_cast<GLsizei>(idx.size() - tiles[k].rocks.first));
+  auto add = [&](const Rock& r, const Mesh& rock_frame, Tile& tile) {
+    Mesh m;
+    append_transformed(m, rock_frame, world.rock_pose(r).cast<float>());
+    const uint32_t base = static_cast<uint32_t>(v.size() / kFloatsPerVertex);
+    for (size_t i = 0; i < m.vertices.size(); ++i) {
+      push_vertex(v, m.vertices[i], m.normals[i], static_cast<float>(r.id));
+      tile.box.add(m.vertices[i]);
     }
-    tiles[k].rocks.count = static_cast<GLsizei>(idx.size() - tiles[k].rocks.first);
+    for (uint32_t i : m.indices) idx.push_back(base + i);
+  };
+  for (size_t k = 0; k < tiles.size(); ++k) {
+    Tile& tile = tiles[k];
+    tile.rocks.first = idx.size();
+    for (const Rock* r : by_tile[k]) {
+      add(*r, r->mesh, tile);
+      tile.diameters.push_back(static_cast<float>(r->diameter_m));
+      tile.ends.push_back(static_cast<GLsizei>(idx.size() - tile.rocks.first));
+    }
+    tile.rocks.count = static_cast<GLsizei>(idx.size() - tile.rocks.first);
+    tile.coarse.first = idx.size();
+    for (const Rock* r : by_tile[k]) {
+      add(*r, coarse_rock_mesh(*r), tile);
+      tile.coarse_ends.push_back(static_cast<GLsizei>(idx.size() - tile.coarse.first));
+    }
+    tile.coarse.count = static_cast<GLsizei>(idx.size() - tile.coarse.first);
   }
   if (idx.empty()) return {};
   return upload(v, idx, {0.373f, 0.341f, 0.357f});  // DOMAIN.md 3: rock (95, 87, 91)
@@ -580,7 +618,6 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw std::runtime_error("renderer: the off-screen framebuffer is incomplete");
 
-  terrain_spacing_ = static_cast<float>(world.terrain().spacing());
   gl_->terrain = build_terrain(world.terrain(), gl_->tiles);
   gl_->terrain.vertices.clear();
   gl_->rocks = build_rocks(world, gl_->tiles);
@@ -746,7 +783,7 @@ void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
   };
 
   // cull tiles outside the view frustum (in the OpenCV camera frame), pick each visible tile's
-  // stride from its distance: the coarsest whose cells still project under lod_cell_px
+  // stride from its distance: the coarsest whose height error projects under lod_error_px
   const Eigen::Matrix3f R = X_CW.linear().cast<float>();
   const Eigen::Vector3f t = X_CW.translation().cast<float>();
   const float xl = static_cast<float>((-0.5 - Kr_.cx) / Kr_.fx);
@@ -783,14 +820,27 @@ void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
   const int gt = ground_truth ? 1 : 0;
   const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
   glEnable(GL_CULL_FACE);
-  if (gl_->rocks.count) {  // rocks first: they hide terrain; those under rock_min_px are left out
+  if (gl_->rocks.count) {
+    // rocks first: they hide terrain. By their projected size at the tile's nearest point:
+    // full detail, a coarse stand-in under rock_coarse_px, left out under rock_min_px
     common(gl_->object_program[gt], gl_->rocks, &identity);
     for (const auto& [d, tile] : shown) {
-      const float d_min = static_cast<float>(p_.rock_min_px) * d / fx;
-      const auto last = std::partition_point(tile->diameters.begin(), tile->diameters.end(),
-                                             [&](float dia) { return dia >= d_min; });
-      const size_t n_rocks = static_cast<size_t>(last - tile->diameters.begin());
-      if (n_rocks) draw({tile->rocks.first, tile->ends[n_rocks - 1]}, triangles_.rocks);
+      auto rocks_over = [&](double px) {  // how many of the tile's rocks project over px
+        const float d_min = static_cast<float>(px) * d / fx;
+        return static_cast<size_t>(std::partition_point(tile->diameters.begin(),
+                                                        tile->diameters.end(),
+                                                        [&](float dia) { return dia >= d_min; }) -
+                                   tile->diameters.begin());
+      };
+      const size_t n_drawn = rocks_over(p_.rock_min_px);
+      const size_t n_full = std::min(n_drawn, rocks_over(p_.rock_coarse_px));
+      if (n_full) draw({tile->rocks.first, tile->ends[n_full - 1]}, triangles_.rocks);
+      if (n_drawn > n_full) {
+        const GLsizei from = n_full ? tile->coarse_ends[n_full - 1] : 0;
+        draw(
+            {tile->coarse.first + static_cast<size_t>(from), tile->coarse_ends[n_drawn - 1] - from},
+            triangles_.rocks);
+      }
     }
   }
   Program& tp = gl_->terrain_program[gt];
@@ -802,14 +852,10 @@ void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
   glUniform4f(tp("light_map_xy"), lm.x(), lm.y(), lm.z(), lm.w());
   for (const auto& [d, tile] : shown) {
     size_t level = 0;
-    if (p_.lod_cell_px > 0) {
-      auto cell_px = [&](size_t l) {  // a cell's projected size at level l
-        return fx * terrain_spacing_ * static_cast<float>(1 << l) / d;
-      };
-      while (level + 1 < tile->levels.size() &&
-             cell_px(level + 1) <= static_cast<float>(p_.lod_cell_px))
-        ++level;
-    }
+    const float max_error_m = static_cast<float>(p_.lod_error_px) * d / fx;
+    while (p_.lod_error_px > 0 && level + 1 < tile->levels.size() &&
+           tile->level_error[level + 1] <= max_error_m)
+      ++level;
     draw(tile->levels[level], triangles_.terrain);
   }
   glDisable(GL_CULL_FACE);  // the rover's mesh comes from a file: no winding is promised

@@ -83,7 +83,6 @@ class Renderer {
   Intrinsics Kr_;  // the rendered pinhole camera (wider than K_ when distortion is on)
   cv::Mat map_;    // output pixel -> rendered pixel (CV_32FC2) when distortion is on
   Triangles triangles_;
-  float terrain_spacing_ = 0.1f;
 
   std::unique_ptr<Gl> gl_;
   std::string info_;

@@ -43,6 +43,60 @@ double gr_number_per_m2(double k, double d) {
   return 4 * k * q / M_PI * (std::exp(-q * d) / d - q * exponential_integral_e1(q * d));
 }
 
+Mesh convex_hull_mesh(const std::vector<Eigen::Vector3f>& points,
+                      std::vector<Eigen::Vector3f>* hull_points) {
+  btConvexHullComputer hull;
+  hull.compute(points[0].data(), sizeof(Eigen::Vector3f), static_cast<int>(points.size()), 0, 0);
+  std::vector<Eigen::Vector3f> corners;
+  for (int i = 0; i < hull.vertices.size(); ++i)
+    corners.emplace_back(hull.vertices[i].x(), hull.vertices[i].y(), hull.vertices[i].z());
+  // flat shading: each face's polygon fanned into triangles, vertices per face
+  Mesh mesh;
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  for (const auto& v : corners) centre += v;
+  centre /= static_cast<float>(std::max<size_t>(1, corners.size()));
+  for (int f = 0; f < hull.faces.size(); ++f) {
+    std::vector<Eigen::Vector3f> poly;
+    const btConvexHullComputer::Edge* first = &hull.edges[hull.faces[f]];
+    const btConvexHullComputer::Edge* e = first;
+    do {
+      const btVector3& v = hull.vertices[e->getTargetVertex()];
+      poly.emplace_back(v.x(), v.y(), v.z());
+      e = e->getNextEdgeOfFace();
+    } while (e != first && poly.size() < 64);
+    if (poly.size() < 3) continue;
+    Eigen::Vector3f nrm = (poly[1] - poly[0]).cross(poly[2] - poly[0]);
+    if (nrm.dot(poly[0] - centre) < 0) std::reverse(poly.begin(), poly.end());
+    nrm = (poly[1] - poly[0]).cross(poly[2] - poly[0]).normalized();
+    const uint32_t base = static_cast<uint32_t>(mesh.vertices.size());
+    for (const auto& v : poly) {
+      mesh.vertices.push_back(v);
+      mesh.normals.push_back(nrm);
+    }
+    for (uint32_t k = 1; k + 1 < poly.size(); ++k)
+      mesh.indices.insert(mesh.indices.end(), {base, base + k, base + k + 1});
+  }
+  if (hull_points) *hull_points = std::move(corners);
+  return mesh;
+}
+
+Mesh coarse_rock_mesh(const Rock& rock) {
+  // the hull's extreme points along the axes and four upper diagonals: at most 10 corners
+  static const Eigen::Vector3f kDirections[] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0}, {0, -1, 0},
+                                                {0, 0, 1},  {0, 0, -1}, {1, 1, 1}, {-1, 1, 1},
+                                                {1, -1, 1}, {-1, -1, 1}};
+  std::vector<Eigen::Vector3f> extremes;
+  for (const Eigen::Vector3f& d : kDirections) {
+    const auto best = std::max_element(
+        rock.hull.begin(), rock.hull.end(),
+        [&](const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return a.dot(d) < b.dot(d); });
+    if (std::find(extremes.begin(), extremes.end(), *best) == extremes.end())
+      extremes.push_back(*best);
+  }
+  if (extremes.size() < 4) return rock.mesh;  // too flat for a hull of its own
+  return convex_hull_mesh(extremes);
+}
+
 void make_rock_shape(double d, double h, double buried, bool angular, std::mt19937_64& rng,
                      Rock& rock) {
   // points on a unit sphere (Fibonacci spiral), radii perturbed, squashed to the rock's size
@@ -68,37 +122,9 @@ void make_rock_shape(double d, double h, double buried, bool angular, std::mt199
   for (btVector3& p : pts)
     p.setZ(static_cast<btScalar>((p.z() - zmin) / (zmax - zmin) * (h + buried) - buried));
 
-  btConvexHullComputer hull;
-  hull.compute(&pts[0].x(), sizeof(btVector3), static_cast<int>(pts.size()), 0, 0);
-  rock.hull.clear();
-  for (int i = 0; i < hull.vertices.size(); ++i)
-    rock.hull.emplace_back(hull.vertices[i].x(), hull.vertices[i].y(), hull.vertices[i].z());
-  // flat-shaded render mesh: each face's polygon fanned into triangles, vertices per face
-  rock.mesh = Mesh{};
-  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
-  for (const auto& v : rock.hull) centre += v;
-  centre /= static_cast<float>(std::max<size_t>(1, rock.hull.size()));
-  for (int f = 0; f < hull.faces.size(); ++f) {
-    std::vector<Eigen::Vector3f> poly;
-    const btConvexHullComputer::Edge* first = &hull.edges[hull.faces[f]];
-    const btConvexHullComputer::Edge* e = first;
-    do {
-      const btVector3& v = hull.vertices[e->getTargetVertex()];
-      poly.emplace_back(v.x(), v.y(), v.z());
-      e = e->getNextEdgeOfFace();
-    } while (e != first && poly.size() < 64);
-    if (poly.size() < 3) continue;
-    Eigen::Vector3f nrm = (poly[1] - poly[0]).cross(poly[2] - poly[0]);
-    if (nrm.dot(poly[0] - centre) < 0) std::reverse(poly.begin(), poly.end());
-    nrm = (poly[1] - poly[0]).cross(poly[2] - poly[0]).normalized();
-    const uint32_t base = static_cast<uint32_t>(rock.mesh.vertices.size());
-    for (const auto& v : poly) {
-      rock.mesh.vertices.push_back(v);
-      rock.mesh.normals.push_back(nrm);
-    }
-    for (uint32_t k = 1; k + 1 < poly.size(); ++k)
-      rock.mesh.indices.insert(rock.mesh.indices.end(), {base, base + k, base + k + 1});
-  }
+  std::vector<Eigen::Vector3f> points;
+  for (const btVector3& p : pts) points.emplace_back(p.x(), p.y(), p.z());
+  rock.mesh = convex_hull_mesh(points, &rock.hull);
   rock.diameter_m = d;
   rock.height_m = h;
   rock.buried_m = buried;

@@ -34,6 +34,14 @@ struct Rock {
   std::vector<Eigen::Vector3f> hull;  // convex hull points (rock frame) for physics
 };
 
+// The flat-shaded convex hull of `points`; its corners go to `hull_points` when given.
+Mesh convex_hull_mesh(const std::vector<Eigen::Vector3f>& points,
+                      std::vector<Eigen::Vector3f>* hull_points = nullptr);
+
+// A coarse stand-in for a rock seen from afar: the hull of its extreme points along ten
+// directions (at most 16 triangles), in the rock frame.
+Mesh coarse_rock_mesh(const Rock& rock);
+
 // A convex rock of diameter d and total height h (the part below z = 0 is buried).
 void make_rock_shape(double d, double h, double buried, bool angular, std::mt19937_64& rng,
                      Rock& rock);

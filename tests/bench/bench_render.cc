@@ -16,13 +16,12 @@ static sim::Scenario default_world() {
   return sim::read_scenario<sim::Scenario>(sim::load_layered(path, {}), path);
 }
 
-// args: lod_cell_px (0 = full detail everywhere, 8 = the default), shadows off/on, ground truth
-// (depth and ids) off/on
+// args: lod_error_px x 10 (0 = full detail everywhere, 10 = the default), shadows off/on, ground
+// truth (depth and ids) off/on
 static void BM_RenderFrame(benchmark::State& st) {
   sim::Scenario s = default_world();
-  if (st.range(0) >= 0) s.camera.lod_cell_px = static_cast<double>(st.range(0));
+  s.camera.lod_error_px = 0.1 * static_cast<double>(st.range(0));
   if (!st.range(1)) s.camera.shadow_map_px = 0;
-  if (getenv("RMP")) s.camera.rock_min_px = atof(getenv("RMP"));
   sim::World w(s);
   sim::Renderer r(s.camera, w, 1);
   const sim::Renderer::View v{w.rover().X_WB * sim::camera_in_body(s.camera), w.rover().X_WB};

@@ -174,7 +174,7 @@ TEST(Renderer, LevelOfDetailKeepsTheViewWithoutCracks) {
   const Eigen::Isometry3d X_WC = w.rover().X_WB * camera_in_body(s.camera);
   CameraImage lod, full;
   Renderer(s.camera, w, 1).render(X_WC, w.rover().X_WB, lod);
-  s.camera.lod_cell_px = 0;
+  s.camera.lod_error_px = 0;
   Renderer(s.camera, w, 1).render(X_WC, w.rover().X_WB, full);
   int both = 0, cracks = 0;
   std::vector<double> rel;
