@@ -57,16 +57,25 @@ Eigen::Isometry3d camera_in_body(const CameraParams& p) {
 
 namespace {
 
-// Two programs draw the camera view: one for the terrain, one for objects (rocks, the rover).
-// llvmpipe pays per interpolated varying and per texture fetch, so the sun light is baked:
-// a light map (Lambert x shadow, sampled at the world xy) for the terrain, a per-vertex shadow
-// factor for the rocks. Each program is built twice, with and without the ground-truth output.
+// The camera view is drawn in two passes. llvmpipe shades in 4x4-pixel blocks, so the many
+// small terrain triangles would each pay for whole blocks of the costly regolith shader:
+// 1. geometry: terrain, rocks and the rover with a cheap shader into a depth texture and a
+//    surface texture (the rocks' baked light, the material, alpha 1 for a surface); with
+//    GROUND_TRUTH also (linear depth, id);
+// 2. shading: one full-screen triangle shades every pixel once from the depth (the world point
+//    is rebuilt from it), the surface and the terrain's light map; the sky is drawn there too.
+// The sun light is baked at start: a light map (Lambert x shadow, sampled at the world xy) for
+// the terrain and a per-vertex shadow factor for the rocks.
 const char* kTerrainVertex = R"(
 layout(location = 0) in vec3 position;
 uniform mat4 view_projection;  // world -> GL clip
+#ifdef GROUND_TRUTH
 out vec3 world_pos;
+#endif
 void main() {
+#ifdef GROUND_TRUTH
   world_pos = position;
+#endif
   gl_Position = view_projection * vec4(position, 1.0);
 })";
 
@@ -78,38 +87,74 @@ layout(location = 3) in float shade;  // baked shadow factor: 1 lit, 0 in anothe
 uniform mat4 model;
 uniform mat4 view_projection;
 uniform vec3 sun_dir;
-out vec3 world_pos;
 out float light;  // Lambert x shadow
+#ifdef GROUND_TRUTH
+out vec3 world_pos;
 flat out float id;
+#endif
 void main() {
   vec4 w = model * vec4(position, 1.0);
-  world_pos = w.xyz;
   light = max(dot(mat3(model) * normal, sun_dir), 0.0) * shade;
+#ifdef GROUND_TRUTH
+  world_pos = w.xyz;
   id = instance;
+#endif
   gl_Position = view_projection * w;
 })";
 
-// regolith and rock look: multi-scale value noise on the world position, pebbles, the baked sun
-// light, sky ambient, dust haze; outputs colour (alpha 1 marks a surface; the sky is alpha 0) and,
-// with GROUND_TRUTH, (linear depth, id)
-const char* kFragment = R"(
-in vec3 world_pos;
-#ifdef TERRAIN
-uniform sampler2D light_map;
-uniform vec4 light_map_xy;  // world xy -> texture coordinates: scale xy, offset xy
-#else
+// pass 1: the surface (light, material, alpha 1) and, with GROUND_TRUTH, (linear depth, id)
+const char* kSurfaceFragment = R"(
+#ifndef TERRAIN
 in float light;
+uniform float material;  // kMaterial* / 255
+#endif
+layout(location = 0) out vec4 surface;
+#ifdef GROUND_TRUTH
+in vec3 world_pos;
+#ifndef TERRAIN
 flat in float id;
 #endif
-uniform vec3 albedo;
-uniform vec3 sky;
-uniform float haze;
 uniform vec3 eye;
-layout(location = 0) out vec4 colour;
-#ifdef GROUND_TRUTH
 uniform vec3 forward;  // the optical axis in the world
 layout(location = 1) out vec2 depth_id;
 #endif
+void main() {
+#ifdef TERRAIN
+  surface = vec4(0.0, 0.0, 0.0, 1.0);
+#else
+  surface = vec4(light, material, 0.0, 1.0);
+#endif
+#ifdef GROUND_TRUTH
+#ifdef TERRAIN
+  depth_id = vec2(dot(world_pos - eye, forward), 0.0);
+#else
+  depth_id = vec2(dot(world_pos - eye, forward), id);
+#endif
+#endif
+})";
+
+// pass 2: a triangle that covers the view
+const char* kShadeVertex = R"(
+void main() {
+  vec2 corner = vec2(float((gl_VertexID & 1) << 2), float((gl_VertexID & 2) << 1)) - 1.0;
+  gl_Position = vec4(corner, 0.0, 1.0);
+})";
+
+// regolith and rock look: multi-scale value noise on the world position, pebbles, the baked sun
+// light, sky ambient, dust haze; the sky from the zenith colour to the dusty horizon
+const char* kShadeFragment = R"(
+uniform sampler2D surface;
+uniform sampler2D depth;
+uniform sampler2D light_map;
+uniform vec4 light_map_xy;  // world xy -> texture coordinates: scale xy, offset xy
+uniform mat3 ray_of_pixel;  // (u, v, 1) -> the world ray through pixel (u, v), camera z = 1
+uniform vec3 eye;
+uniform vec2 near_far;
+uniform vec3 albedo[3];     // by material
+uniform vec3 zenith;
+uniform vec3 horizon;       // also the colour the haze fades to
+uniform float haze;
+layout(location = 0) out vec4 colour;
 // 2-D value noise on the world position projected along a slant (so that the vertical faces of
 // rocks are textured too): four hashes per octave instead of a 3-D noise's eight
 float hash(vec2 p) { p = fract(p * vec2(0.3183099, 0.3678794) + 0.1); p *= 17.0;
@@ -119,24 +164,27 @@ float vnoise(vec2 x) {
   return mix(mix(hash(i), hash(i + vec2(1, 0)), f.x), mix(hash(i + vec2(0, 1)), hash(i + vec2(1, 1)), f.x), f.y);
 }
 void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  vec4 s = texelFetch(surface, px, 0);
+  vec3 ray = ray_of_pixel * vec3(gl_FragCoord.xy - 0.5, 1.0);
+  if (s.a == 0.0) {
+    float up = max(0.0, ray.z / length(ray));
+    colour = vec4(mix(zenith, horizon, exp(-up / 0.2)) / 255.0, 1.0);
+    return;
+  }
+  float n = near_far.x, f = near_far.y;
+  float z_ndc = 2.0 * texelFetch(depth, px, 0).r - 1.0;
+  vec3 world_pos = eye + (2.0 * n * f / (f + n - z_ndc * (f - n))) * ray;
+  int material = int(s.g * 255.0 + 0.5);
+  float light = material == 0
+      ? textureLod(light_map, world_pos.xy * light_map_xy.xy + light_map_xy.zw, 0.0).r : s.r;
   vec2 q = world_pos.xy + world_pos.z * vec2(0.61, 0.37);
   float t = 0.5 * vnoise(q * 2.0) + 0.3 * vnoise(q * 9.0) + 0.2 * vnoise(q * 37.0);
   float pebble = smoothstep(0.78, 0.84, vnoise(q * 23.0 + 7.0));
-  vec3 a = albedo * (0.65 + 0.7 * t) * (1.0 - 0.45 * pebble);
-#ifdef TERRAIN
-  float light = texture(light_map, world_pos.xy * light_map_xy.xy + light_map_xy.zw).r;
-#endif
-  vec3 c = a * (0.25 * sky / 200.0 + 1.1 * light) * 255.0;
-  float dist = length(world_pos - eye);
-  float fog = 1.0 - exp(-haze * dist / 100.0);
-  colour = vec4(mix(c, sky, fog) / 255.0, 1.0);
-#ifdef GROUND_TRUTH
-#ifdef TERRAIN
-  depth_id = vec2(dot(world_pos - eye, forward), 0.0);
-#else
-  depth_id = vec2(dot(world_pos - eye, forward), id);
-#endif
-#endif
+  vec3 a = albedo[material] * (0.65 + 0.7 * t) * (1.0 - 0.45 * pebble);
+  vec3 c = a * (0.25 * horizon / 200.0 + 1.1 * light) * 255.0;
+  float fog = 1.0 - exp(-haze * distance(world_pos, eye) / 100.0);
+  colour = vec4(mix(c, horizon, fog) / 255.0, 1.0);
 })";
 
 // the sun's view for the baked shadow map: depth only
@@ -245,13 +293,19 @@ struct Tile {
 struct GlDraw {
   GLuint vao = 0, vbo = 0, ibo = 0;
   GLsizei count = 0;
-  Eigen::Vector3f albedo;
   std::vector<float> vertices;  // kept for the rocks, whose shadow factors are set after baking
 };
 
 constexpr int kTileCells = 16;
 constexpr float kSkirtMargin = 0.02f;  // m, skirt depth beyond the gap it covers
 constexpr int kFloatsPerVertex = 8;    // position, normal, id, shadow factor
+// materials in the surface texture: index into the shading pass's albedos
+constexpr int kMaterialTerrain = 0, kMaterialRock = 1, kMaterialRover = 2;
+constexpr float kAlbedo[9] = {
+    0.655f, 0.427f, 0.353f,  // DOMAIN.md 3: soil (167, 109, 90)
+    0.373f, 0.341f, 0.357f,  // DOMAIN.md 3: rock (95, 87, 91)
+    0.8f,   0.8f,   0.78f,   // the rover's white paint
+};
 
 // A linked program and its uniform locations, looked up once.
 struct Program {
@@ -269,25 +323,28 @@ struct Program {
 struct Renderer::Gl {
   OSMesaContext ctx = nullptr;
   std::vector<unsigned char> default_buffer;
-  GLuint fbo = 0, colour_rb = 0, depthid_rb = 0, depth_rb = 0, light_map = 0;
-  Program terrain_program[2], object_program[2];  // [ground truth]
+  GLuint fbo = 0, surface_tex = 0, depth_tex = 0, depthid_rb = 0;  // pass 1
+  GLuint shade_fbo = 0, colour_rb = 0, empty_vao = 0;              // pass 2
+  GLuint light_map = 0;
+  Program terrain_program[2], object_program[2];  // pass 1, [ground truth]
+  Program shade_program;                          // pass 2
   Eigen::Vector4f light_map_xy;
   GlDraw terrain, rocks, rover;
   std::vector<Tile> tiles;
   std::vector<std::pair<float, const Tile*>> shown;  // visible tiles by distance, this view
+  std::vector<GLsizei> batch_counts;                 // index runs to draw in one call
+  std::vector<const void*> batch_offsets;
   cv::Mat rgba;                       // CV_8UC4, top row first (the view is drawn upside down)
   cv::Mat depthid;                    // CV_32FC2 (linear depth, id), top row first
   cv::Mat accum;                      // CV_32FC4 sub-frame colour sum (motion blur)
   std::vector<float> normal_table;    // 65536 standard normal draws (sensor noise)
   std::vector<float> sigma_of_level;  // noise sigma (grey) by signal level 0..255
-  cv::Mat render_rays;                // normalised rays of the rendered (undistorted) camera
 };
 
 namespace {
 
-GlDraw upload(std::vector<float> v, const std::vector<uint32_t>& idx, Eigen::Vector3f albedo) {
+GlDraw upload(std::vector<float> v, const std::vector<uint32_t>& idx) {
   GlDraw d;
-  d.albedo = albedo;
   glGenVertexArrays(1, &d.vao);
   glBindVertexArray(d.vao);
   glGenBuffers(1, &d.vbo);
@@ -404,7 +461,7 @@ GlDraw build_terrain(const Terrain& t, std::vector<Tile>& tiles) {
       tile.box.lo.z() -= deepest;
       tiles.push_back(tile);
     }
-  return upload(v, idx, {0.655f, 0.427f, 0.353f});  // DOMAIN.md 3: soil (167, 109, 90)
+  return upload(v, idx);
 }
 
 // All rocks in one buffer (ids per vertex), sorted by the tile under their centre.
@@ -452,15 +509,15 @@ GlDraw build_rocks(const World& world, std::vector<Tile>& tiles) {
     tile.coarse.count = static_cast<GLsizei>(idx.size() - tile.coarse.first);
   }
   if (idx.empty()) return {};
-  return upload(v, idx, {0.373f, 0.341f, 0.357f});  // DOMAIN.md 3: rock (95, 87, 91)
+  return upload(v, idx);
 }
 
-GlDraw build_mesh(const Mesh& m, float id, Eigen::Vector3f albedo) {
+GlDraw build_mesh(const Mesh& m, float id) {
   std::vector<float> v;
   for (size_t i = 0; i < m.vertices.size(); ++i)
     push_vertex(v, m.vertices[i], i < m.normals.size() ? m.normals[i] : Eigen::Vector3f(0, 0, 1),
                 id);
-  return upload(v, m.indices, albedo);
+  return upload(v, m.indices);
 }
 
 Eigen::Vector3f sun_direction(const CameraParams& p) {
@@ -564,9 +621,12 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
           reinterpret_cast<const char*>(glGetString(GL_VERSION));
   for (int gt = 0; gt < 2; ++gt) {
     const std::string defines = gt ? "#define GROUND_TRUTH\n" : "";
-    gl_->terrain_program[gt].id = link(kTerrainVertex, kFragment, defines + "#define TERRAIN\n");
-    gl_->object_program[gt].id = link(kObjectVertex, kFragment, defines);
+    gl_->terrain_program[gt].id =
+        link(kTerrainVertex, kSurfaceFragment, defines + "#define TERRAIN\n");
+    gl_->object_program[gt].id = link(kObjectVertex, kSurfaceFragment, defines);
   }
+  gl_->shade_program.id = link(kShadeVertex, kShadeFragment);
+  glGenVertexArrays(1, &gl_->empty_vao);  // the full-screen triangle has no vertex buffer
   std::normal_distribution<float> normal(0.f, 1.f);
   gl_->normal_table.resize(65536);
   for (float& z : gl_->normal_table) z = normal(noise_);
@@ -597,11 +657,9 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
                                              static_cast<float>(Kr_.fy * r[1] + Kr_.cy));
       }
   }
-  gl_->render_rays = Kr_.rays();
 
-  // off-screen framebuffer: colour, (linear depth, id), depth
-  glGenFramebuffers(1, &gl_->fbo);
-  glBindFramebuffer(GL_FRAMEBUFFER, gl_->fbo);
+  // off-screen framebuffers. Pass 1: surface and depth textures, (linear depth, id); pass 2:
+  // colour
   auto rb = [&](GLenum format, GLenum attach) {
     GLuint r;
     glGenRenderbuffers(1, &r);
@@ -610,18 +668,37 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, attach, GL_RENDERBUFFER, r);
     return r;
   };
-  gl_->colour_rb = rb(GL_RGBA8, GL_COLOR_ATTACHMENT0);
+  auto tex = [&](GLenum internal, GLenum format, GLenum type, GLenum attach) {
+    GLuint t;
+    glGenTextures(1, &t);
+    glBindTexture(GL_TEXTURE_2D, t);
+    glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(internal), p.width_px, p.height_px, 0, format,
+                 type, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, attach, GL_TEXTURE_2D, t, 0);
+    return t;
+  };
+  glGenFramebuffers(1, &gl_->fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, gl_->fbo);
+  gl_->surface_tex = tex(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, GL_COLOR_ATTACHMENT0);
   gl_->depthid_rb = rb(GL_RG32F, GL_COLOR_ATTACHMENT1);
-  gl_->depth_rb = rb(GL_DEPTH_COMPONENT24, GL_DEPTH_ATTACHMENT);
+  gl_->depth_tex =
+      tex(GL_DEPTH_COMPONENT24, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, GL_DEPTH_ATTACHMENT);
   const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
   glDrawBuffers(2, bufs);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw std::runtime_error("renderer: the off-screen framebuffer is incomplete");
+  glGenFramebuffers(1, &gl_->shade_fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, gl_->shade_fbo);
+  gl_->colour_rb = rb(GL_RGBA8, GL_COLOR_ATTACHMENT0);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw std::runtime_error("renderer: the off-screen framebuffer is incomplete");
 
   gl_->terrain = build_terrain(world.terrain(), gl_->tiles);
   gl_->terrain.vertices.clear();
   gl_->rocks = build_rocks(world, gl_->tiles);
-  gl_->rover = build_mesh(world.rover_mesh(), static_cast<float>(kRoverId), {0.8f, 0.8f, 0.78f});
+  gl_->rover = build_mesh(world.rover_mesh(), static_cast<float>(kRoverId));
   gl_->rover.vertices.clear();
   bake_light(world);
   glBindFramebuffer(GL_FRAMEBUFFER, gl_->fbo);
@@ -737,8 +814,8 @@ void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
   glBindFramebuffer(GL_FRAMEBUFFER, gl_->fbo);
   const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
   glDrawBuffers(ground_truth ? 2 : 1, bufs);
-  const float clear_colour[4] = {0.f, 0.f, 0.f, 0.f};  // alpha 0: the sky, filled in later
-  glClearBufferfv(GL_COLOR, 0, clear_colour);
+  const float clear_surface[4] = {0.f, 0.f, 0.f, 0.f};  // alpha 0: the sky
+  glClearBufferfv(GL_COLOR, 0, clear_surface);
   if (ground_truth) {
     const float clear_depthid[4] = {0.f, static_cast<float>(kSkyId), 0.f, 0.f};
     glClearBufferfv(GL_COLOR, 1, clear_depthid);
@@ -763,23 +840,36 @@ void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
   const Eigen::Vector3f sun = sun_direction(p_);
   const Eigen::Vector3f eye = view_pose.X_WC.translation().cast<float>();
   const Eigen::Vector3f forward = view_pose.X_WC.linear().col(2).cast<float>();
-  auto common = [&](Program& prog, const GlDraw& d, const Eigen::Matrix4f* model) {
+  auto common = [&](Program& prog, const GlDraw& d, const Eigen::Matrix4f* model, int material) {
     glUseProgram(prog.id);
     glUniformMatrix4fv(prog("view_projection"), 1, GL_FALSE, view_projection.data());
-    glUniform3f(prog("sky"), kHorizon.x(), kHorizon.y(), kHorizon.z());
-    glUniform1f(prog("haze"), static_cast<float>(p_.haze_optical_depth));
-    glUniform3f(prog("eye"), eye.x(), eye.y(), eye.z());
-    glUniform3f(prog("albedo"), d.albedo.x(), d.albedo.y(), d.albedo.z());
-    if (ground_truth) glUniform3f(prog("forward"), forward.x(), forward.y(), forward.z());
+    if (ground_truth) {
+      glUniform3f(prog("eye"), eye.x(), eye.y(), eye.z());
+      glUniform3f(prog("forward"), forward.x(), forward.y(), forward.z());
+    }
     if (model) {
       glUniformMatrix4fv(prog("model"), 1, GL_FALSE, model->data());
       glUniform3f(prog("sun_dir"), sun.x(), sun.y(), sun.z());
+      glUniform1f(prog("material"), static_cast<float>(material) / 255.f);
     }
     glBindVertexArray(d.vao);
   };
+  // index runs are gathered and drawn by one glMultiDrawElements per buffer: a draw call
+  // costs llvmpipe microseconds, and a frame has hundreds of tiles
+  std::vector<GLsizei>& counts = gl_->batch_counts;
+  std::vector<const void*>& offsets = gl_->batch_offsets;
   auto draw = [&](const Range& r, size_t& counter) {
-    draw_range(r);
+    if (!r.count) return;
+    counts.push_back(r.count);
+    offsets.push_back(reinterpret_cast<const void*>(r.first * sizeof(uint32_t)));
     counter += static_cast<size_t>(r.count) / 3;
+  };
+  auto flush = [&] {
+    if (!counts.empty())
+      glMultiDrawElements(GL_TRIANGLES, counts.data(), GL_UNSIGNED_INT, offsets.data(),
+                          static_cast<GLsizei>(counts.size()));
+    counts.clear();
+    offsets.clear();
   };
 
   // cull tiles outside the view frustum (in the OpenCV camera frame), pick each visible tile's
@@ -823,7 +913,7 @@ void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
   if (gl_->rocks.count) {
     // rocks first: they hide terrain. By their projected size at the tile's nearest point:
     // full detail, a coarse stand-in under rock_coarse_px, left out under rock_min_px
-    common(gl_->object_program[gt], gl_->rocks, &identity);
+    common(gl_->object_program[gt], gl_->rocks, &identity, kMaterialRock);
     for (const auto& [d, tile] : shown) {
       auto rocks_over = [&](double px) {  // how many of the tile's rocks project over px
         const float d_min = static_cast<float>(px) * d / fx;
@@ -842,14 +932,9 @@ void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
             triangles_.rocks);
       }
     }
+    flush();
   }
-  Program& tp = gl_->terrain_program[gt];
-  common(tp, gl_->terrain, nullptr);
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, gl_->light_map);
-  glUniform1i(tp("light_map"), 0);
-  const Eigen::Vector4f& lm = gl_->light_map_xy;
-  glUniform4f(tp("light_map_xy"), lm.x(), lm.y(), lm.z(), lm.w());
+  common(gl_->terrain_program[gt], gl_->terrain, nullptr, kMaterialTerrain);
   for (const auto& [d, tile] : shown) {
     size_t level = 0;
     const float max_error_m = static_cast<float>(p_.lod_error_px) * d / fx;
@@ -858,10 +943,43 @@ void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
       ++level;
     draw(tile->levels[level], triangles_.terrain);
   }
+  flush();
   glDisable(GL_CULL_FACE);  // the rover's mesh comes from a file: no winding is promised
   const Eigen::Matrix4f X_WB = to_gl(view_pose.X_WB);
-  common(gl_->object_program[gt], gl_->rover, &X_WB);
+  common(gl_->object_program[gt], gl_->rover, &X_WB, kMaterialRover);
   draw({0, gl_->rover.count}, triangles_.rover);
+  flush();
+
+  // pass 2: shade every pixel once
+  glBindFramebuffer(GL_FRAMEBUFFER, gl_->shade_fbo);
+  glDisable(GL_DEPTH_TEST);
+  Program& sp = gl_->shade_program;
+  glUseProgram(sp.id);
+  const GLuint textures[] = {gl_->surface_tex, gl_->depth_tex, gl_->light_map};
+  const char* samplers[] = {"surface", "depth", "light_map"};
+  for (int i = 0; i < 3; ++i) {
+    glActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(i));
+    glBindTexture(GL_TEXTURE_2D, textures[i]);
+    glUniform1i(sp(samplers[i]), i);
+  }
+  const Eigen::Vector4f& lm = gl_->light_map_xy;
+  glUniform4f(sp("light_map_xy"), lm.x(), lm.y(), lm.z(), lm.w());
+  Eigen::Matrix3f K_inv = Eigen::Matrix3f::Identity();  // pixel -> camera ray with z = 1
+  K_inv(0, 0) = static_cast<float>(1 / Kr_.fx);
+  K_inv(1, 1) = static_cast<float>(1 / Kr_.fy);
+  K_inv(0, 2) = static_cast<float>(-Kr_.cx / Kr_.fx);
+  K_inv(1, 2) = static_cast<float>(-Kr_.cy / Kr_.fy);
+  const Eigen::Matrix3f ray_of_pixel = view_pose.X_WC.linear().cast<float>() * K_inv;
+  glUniformMatrix3fv(sp("ray_of_pixel"), 1, GL_FALSE, ray_of_pixel.data());
+  glUniform3f(sp("eye"), eye.x(), eye.y(), eye.z());
+  glUniform2f(sp("near_far"), n, f);
+  glUniform3fv(sp("albedo"), 3, kAlbedo);
+  glUniform3f(sp("zenith"), kZenith.x(), kZenith.y(), kZenith.z());
+  glUniform3f(sp("horizon"), kHorizon.x(), kHorizon.y(), kHorizon.z());
+  glUniform1f(sp("haze"), static_cast<float>(p_.haze_optical_depth));
+  glBindVertexArray(gl_->empty_vao);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glEnable(GL_DEPTH_TEST);
 }
 
 void Renderer::render(const Eigen::Isometry3d& X_WC, const Eigen::Isometry3d& X_WB,
@@ -906,25 +1024,14 @@ void Renderer::render(const View& open, const View& close, CameraImage& out, Out
         Eigen::Translation3d((1 - a) * open.X_WB.translation() + a * close.X_WB.translation()) *
         qb_open.slerp(a, qb_close);
     draw_scene(v, ground_truth && last);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->shade_fbo);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, gl_->rgba.data);
     if (ground_truth && last) {
       gl_->depthid.create(h, w, CV_32FC2);
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->fbo);
       glReadBuffer(GL_COLOR_ATTACHMENT1);
       glReadPixels(0, 0, w, h, GL_RG, GL_FLOAT, gl_->depthid.data);
-    }
-    // sky (alpha 0): from the zenith colour to the dusty horizon by the ray's elevation
-    const Eigen::Matrix3f R_WC = v.X_WC.linear().cast<float>();
-    for (int r = 0; r < h; ++r) {
-      cv::Vec4b* px = gl_->rgba.ptr<cv::Vec4b>(r);
-      const cv::Vec2f* ray = gl_->render_rays.ptr<cv::Vec2f>(r);
-      for (int c = 0; c < w; ++c) {
-        if (px[c][3]) continue;
-        const Eigen::Vector3f d = R_WC * Eigen::Vector3f(ray[c][0], ray[c][1], 1.f);
-        const float up = std::max(0.f, d.z() / d.norm());
-        const Eigen::Vector3f sky = kZenith + (kHorizon - kZenith) * std::exp(-up / 0.2f);
-        for (int k = 0; k < 3; ++k) px[c][k] = static_cast<unsigned char>(sky[k] + 0.5f);
-      }
     }
     if (subframes > 1) cv::accumulate(gl_->rgba, gl_->accum);
   }

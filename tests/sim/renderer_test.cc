@@ -84,6 +84,23 @@ TEST(Renderer, SameSceneAndSeedRenderByteIdenticalFramesNoiseIncluded) {
   EXPECT_GT(cv::norm(b.rgb, c.rgb, cv::NORM_INF), 0.0);
 }
 
+TEST(Renderer, ColourOnlyFramesEqualTheFramesWithGroundTruth) {
+  // the closed loop renders colour only, `record` with ground truth: the navigator must see the
+  // same frames in both, or a recording would not reproduce the run
+  WorldScenario s = rock_ahead();
+  s.world.terrain.rms_slope_deg = 4.0;
+  World w(s);
+  const Renderer::View v{w.rover().X_WB * camera_in_body(s.camera), w.rover().X_WB};
+  CameraImage colour, truth;
+  Renderer(s.camera, w, 3).render(v, v, colour, Renderer::Outputs::kColour);
+  Renderer(s.camera, w, 3).render(v, v, truth, Renderer::Outputs::kGroundTruth);
+  EXPECT_TRUE(colour.depth_m.empty());
+  EXPECT_TRUE(colour.instances.empty());
+  ASSERT_FALSE(truth.depth_m.empty());
+  EXPECT_EQ(cv::norm(colour.rgb, truth.rgb, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(colour.gray, truth.gray, cv::NORM_INF), 0.0);
+}
+
 // A textured world for the flow tests: gentle relief and a few rocks, no sensor noise
 WorldScenario textured() {
   WorldScenario s = rock_ahead();
