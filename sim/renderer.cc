@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -59,24 +60,23 @@ namespace {
 
 // The camera view is drawn in two passes. llvmpipe shades in 4x4-pixel blocks, so the many
 // small terrain triangles would each pay for whole blocks of the costly regolith shader:
-// 1. geometry: terrain, rocks and the rover with a cheap shader into a depth texture and a
-//    surface texture (the rocks' baked light, the material, alpha 1 for a surface); with
-//    GROUND_TRUTH also (linear depth, id);
-// 2. shading: one full-screen triangle shades every pixel once from the depth (the world point
-//    is rebuilt from it), the surface and the terrain's light map; the sky is drawn there too.
+// 1. geometry: terrain, rocks and the rover with a cheap shader into a surface texture: per
+//    pixel the rocks' baked light, the material, the depth along the optical axis and the id
+//    (which is also the ground truth, read back when asked for);
+// 2. shading: one full-screen triangle shades every pixel once from the surface (the world point
+//    is rebuilt from the depth) and the terrain's light map; the sky is drawn there too.
 // The sun light is baked at start: a light map (Lambert x shadow, sampled at the world xy) for
 // the terrain and a per-vertex shadow factor for the rocks.
 const char* kTerrainVertex = R"(
 layout(location = 0) in vec3 position;
+layout(location = 2) in float coarse_z;    // the next coarser level's height here
+layout(location = 3) in float morph_from;  // distance (m) where the morph into it starts
 uniform mat4 view_projection;  // world -> GL clip
-#ifdef GROUND_TRUTH
-out vec3 world_pos;
-#endif
+uniform vec3 eye;
+uniform float morph_span;      // the morph ends at morph_from * (1 + morph_span)
 void main() {
-#ifdef GROUND_TRUTH
-  world_pos = position;
-#endif
-  gl_Position = view_projection * vec4(position, 1.0);
+  float m = clamp((distance(position, eye) - morph_from) / (morph_from * morph_span), 0.0, 1.0);
+  gl_Position = view_projection * vec4(position.xy, mix(position.z, coarse_z, m), 1.0);
 })";
 
 const char* kObjectVertex = R"(
@@ -88,48 +88,27 @@ uniform mat4 model;
 uniform mat4 view_projection;
 uniform vec3 sun_dir;
 out float light;  // Lambert x shadow
-#ifdef GROUND_TRUTH
-out vec3 world_pos;
 flat out float id;
-#endif
 void main() {
   vec4 w = model * vec4(position, 1.0);
   light = max(dot(mat3(model) * normal, sun_dir), 0.0) * shade;
-#ifdef GROUND_TRUTH
-  world_pos = w.xyz;
   id = instance;
-#endif
   gl_Position = view_projection * w;
 })";
 
-// pass 1: the surface (light, material, alpha 1) and, with GROUND_TRUTH, (linear depth, id)
+// pass 1: (light, material, depth along the optical axis, id); gl_FragCoord.w is 1 / depth
 const char* kSurfaceFragment = R"(
 #ifndef TERRAIN
 in float light;
-uniform float material;  // kMaterial* / 255
+flat in float id;
+uniform float material;
 #endif
 layout(location = 0) out vec4 surface;
-#ifdef GROUND_TRUTH
-in vec3 world_pos;
-#ifndef TERRAIN
-flat in float id;
-#endif
-uniform vec3 eye;
-uniform vec3 forward;  // the optical axis in the world
-layout(location = 1) out vec2 depth_id;
-#endif
 void main() {
 #ifdef TERRAIN
-  surface = vec4(0.0, 0.0, 0.0, 1.0);
+  surface = vec4(0.0, 0.0, 1.0 / gl_FragCoord.w, 0.0);
 #else
-  surface = vec4(light, material, 0.0, 1.0);
-#endif
-#ifdef GROUND_TRUTH
-#ifdef TERRAIN
-  depth_id = vec2(dot(world_pos - eye, forward), 0.0);
-#else
-  depth_id = vec2(dot(world_pos - eye, forward), id);
-#endif
+  surface = vec4(light, material, 1.0 / gl_FragCoord.w, id);
 #endif
 })";
 
@@ -144,12 +123,10 @@ void main() {
 // light, sky ambient, dust haze; the sky from the zenith colour to the dusty horizon
 const char* kShadeFragment = R"(
 uniform sampler2D surface;
-uniform sampler2D depth;
 uniform sampler2D light_map;
 uniform vec4 light_map_xy;  // world xy -> texture coordinates: scale xy, offset xy
 uniform mat3 ray_of_pixel;  // (u, v, 1) -> the world ray through pixel (u, v), camera z = 1
 uniform vec3 eye;
-uniform vec2 near_far;
 uniform vec3 albedo[3];     // by material
 uniform vec3 zenith;
 uniform vec3 horizon;       // also the colour the haze fades to
@@ -167,20 +144,26 @@ void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
   vec4 s = texelFetch(surface, px, 0);
   vec3 ray = ray_of_pixel * vec3(gl_FragCoord.xy - 0.5, 1.0);
-  if (s.a == 0.0) {
+  if (s.g < 0.0) {  // the sky's material
     float up = max(0.0, ray.z / length(ray));
     colour = vec4(mix(zenith, horizon, exp(-up / 0.2)) / 255.0, 1.0);
     return;
   }
-  float n = near_far.x, f = near_far.y;
-  float z_ndc = 2.0 * texelFetch(depth, px, 0).r - 1.0;
-  vec3 world_pos = eye + (2.0 * n * f / (f + n - z_ndc * (f - n))) * ray;
-  int material = int(s.g * 255.0 + 0.5);
+  vec3 world_pos = eye + s.b * ray;
+  int material = int(s.g + 0.5);
   float light = material == 0
       ? textureLod(light_map, world_pos.xy * light_map_xy.xy + light_map_xy.zw, 0.0).r : s.r;
   vec2 q = world_pos.xy + world_pos.z * vec2(0.61, 0.37);
-  float t = 0.5 * vnoise(q * 2.0) + 0.3 * vnoise(q * 9.0) + 0.2 * vnoise(q * 37.0);
-  float pebble = smoothstep(0.78, 0.84, vnoise(q * 23.0 + 7.0));
+  // anti-aliasing: an octave whose cycles the pixel no longer resolves (its footprint in q, from
+  // the screen derivatives, covers a quarter to half a cycle) fades to its mean; otherwise the
+  // far ground would be new random texture in every frame, with no consistent flow
+  vec2 fw = fwidth(q);
+  float foot = sqrt(fw.x * fw.y);  // between the two axes: grazing views stretch one
+  vec4 resolved = 1.0 - smoothstep(0.25, 0.5, foot * vec4(2.0, 9.0, 37.0, 23.0));
+  float t = 0.5 * mix(0.5, vnoise(q * 2.0), resolved.x) + 0.3 * mix(0.5, vnoise(q * 9.0), resolved.y)
+      + 0.2 * mix(0.5, vnoise(q * 37.0), resolved.z);
+  float edge = 0.03 + 0.5 * foot * 23.0;  // pebble rims widen to the pixel's footprint
+  float pebble = smoothstep(0.81 - edge, 0.81 + edge, vnoise(q * 23.0 + 7.0)) * resolved.w;
   vec3 a = albedo[material] * (0.65 + 0.7 * t) * (1.0 - 0.45 * pebble);
   vec3 c = a * (0.25 * horizon / 200.0 + 1.1 * light) * 255.0;
   float fog = 1.0 - exp(-haze * distance(world_pos, eye) / 100.0);
@@ -283,6 +266,7 @@ struct Tile {
   Box box;                           // terrain and its rocks
   std::vector<Range> levels;         // by stride 1, 2, 4, ...
   std::vector<float> level_error;    // by stride: largest height gap to the full grid (m)
+  std::vector<float> switch_m;       // by stride: drawn from this distance of the nearest point
   Range rocks;                       // sorted by decreasing diameter
   Range coarse;                      // the same rocks, coarse stand-ins, in the same order
   std::vector<float> diameters;      // of those rocks
@@ -297,10 +281,13 @@ struct GlDraw {
 };
 
 constexpr int kTileCells = 16;
-constexpr float kSkirtMargin = 0.02f;  // m, skirt depth beyond the gap it covers
-constexpr int kFloatsPerVertex = 8;    // position, normal, id, shadow factor
+constexpr float kSkirtMargin = 0.02f;   // m, skirt depth beyond the gap it covers
+constexpr float kMorphFraction = 0.3f;  // a terrain level morphs into the next one over the
+                                        // last 30 % of the distance before it switches
+constexpr int kFloatsPerVertex = 8;     // position, normal, id, shadow factor
 // materials in the surface texture: index into the shading pass's albedos
 constexpr int kMaterialTerrain = 0, kMaterialRock = 1, kMaterialRover = 2;
+constexpr float kMaterialSky = -1.f;
 constexpr float kAlbedo[9] = {
     0.655f, 0.427f, 0.353f,  // DOMAIN.md 3: soil (167, 109, 90)
     0.373f, 0.341f, 0.357f,  // DOMAIN.md 3: rock (95, 87, 91)
@@ -323,11 +310,11 @@ struct Program {
 struct Renderer::Gl {
   OSMesaContext ctx = nullptr;
   std::vector<unsigned char> default_buffer;
-  GLuint fbo = 0, surface_tex = 0, depth_tex = 0, depthid_rb = 0;  // pass 1
-  GLuint shade_fbo = 0, colour_rb = 0, empty_vao = 0;              // pass 2
+  GLuint fbo = 0, surface_tex = 0, depth_rb = 0;       // pass 1
+  GLuint shade_fbo = 0, colour_rb = 0, empty_vao = 0;  // pass 2
   GLuint light_map = 0;
-  Program terrain_program[2], object_program[2];  // pass 1, [ground truth]
-  Program shade_program;                          // pass 2
+  Program terrain_program, object_program;  // pass 1
+  Program shade_program;                    // pass 2
   Eigen::Vector4f light_map_xy;
   GlDraw terrain, rocks, rover;
   std::vector<Tile> tiles;
@@ -335,7 +322,7 @@ struct Renderer::Gl {
   std::vector<GLsizei> batch_counts;                 // index runs to draw in one call
   std::vector<const void*> batch_offsets;
   cv::Mat rgba;                       // CV_8UC4, top row first (the view is drawn upside down)
-  cv::Mat depthid;                    // CV_32FC2 (linear depth, id), top row first
+  cv::Mat surface;                    // CV_32FC4 pass 1's surface (ground truth), top row first
   cv::Mat accum;                      // CV_32FC4 sub-frame colour sum (motion blur)
   std::vector<float> normal_table;    // 65536 standard normal draws (sensor noise)
   std::vector<float> sigma_of_level;  // noise sigma (grey) by signal level 0..255
@@ -381,16 +368,17 @@ std::vector<int> samples(int i0, int i1, int s) {
   return out;
 }
 
-// The terrain as tiles with levels of detail, in one vertex buffer (full-resolution grid first,
-// then skirt vertices) and one index buffer.
-GlDraw build_terrain(const Terrain& t, std::vector<Tile>& tiles) {
+// The terrain as tiles with levels of detail (strides 1, 2, 4, ...) in one vertex buffer and one
+// index buffer. Each level of a tile has vertices of its own, which carry the height of the next
+// coarser level at their place and the distance at which they start to morph into it: a tile
+// that switches level has already taken the coarser shape, so nothing pops (the navigator would
+// see a jump as flow). Levels switch where their height error projects to lod_error_px.
+GlDraw build_terrain(const Terrain& t, double fx, double lod_error_px, std::vector<Tile>& tiles) {
   const Mesh full = t.mesh(1);
   const int n = t.samples();
+  auto grid = [&](int i, int j) { return static_cast<size_t>(j) * n + i; };
+  auto z = [&](int i, int j) { return full.vertices[grid(i, j)].z(); };
   std::vector<float> v;
-  v.reserve(full.vertices.size() * kFloatsPerVertex * 3 / 2);
-  for (size_t i = 0; i < full.vertices.size(); ++i)
-    push_vertex(v, full.vertices[i], full.normals[i], 0.f);
-  auto vid = [&](int i, int j) { return static_cast<uint32_t>(j * n + i); };
   std::vector<uint32_t> idx;
   const int cells = n - 1, per_side = (cells + kTileCells - 1) / kTileCells;
   for (int tj = 0; tj < per_side; ++tj)
@@ -399,64 +387,90 @@ GlDraw build_terrain(const Terrain& t, std::vector<Tile>& tiles) {
       const int i0 = ti * kTileCells, i1 = std::min(cells, i0 + kTileCells);
       const int j0 = tj * kTileCells, j1 = std::min(cells, j0 + kTileCells);
       for (int j = j0; j <= j1; ++j)
-        for (int i = i0; i <= i1; ++i) tile.box.add(full.vertices[vid(i, j)]);
+        for (int i = i0; i <= i1; ++i) tile.box.add(full.vertices[grid(i, j)]);
+      std::vector<std::vector<int>> xs, ys;  // sample columns and rows by level
+      for (int s = 1;; s *= 2) {
+        xs.push_back(samples(i0, i1, s));
+        ys.push_back(samples(j0, j1, s));
+        if (s >= std::max(i1 - i0, j1 - j0)) break;
+      }
+      const size_t levels = xs.size();
+      // level k's surface at grid point (i, j): its cell's two triangles (diagonal p-d)
+      auto surface = [&](size_t k, int i, int j) {
+        const auto a = std::upper_bound(xs[k].begin(), xs[k].end() - 1, i) - xs[k].begin() - 1;
+        const auto b = std::upper_bound(ys[k].begin(), ys[k].end() - 1, j) - ys[k].begin() - 1;
+        const int x0 = xs[k][a], x1 = xs[k][a + 1], y0 = ys[k][b], y1 = ys[k][b + 1];
+        const float u = static_cast<float>(i - x0) / static_cast<float>(x1 - x0);
+        const float w = static_cast<float>(j - y0) / static_cast<float>(y1 - y0);
+        const float zp = z(x0, y0), zq = z(x1, y0), zc = z(x0, y1), zd = z(x1, y1);
+        return u >= w ? zp + u * (zq - zp) + w * (zd - zq) : zp + w * (zc - zp) + u * (zd - zc);
+      };
+      // each level's largest height gap to the full grid, made to grow by 1 / (1 - morph)
+      // per level so that a level has finished morphing before the next one morphs
+      tile.level_error.assign(levels, 0.f);
+      for (size_t k = 1; k < levels; ++k) {
+        float e = 0;
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i) e = std::max(e, std::abs(z(i, j) - surface(k, i, j)));
+        tile.level_error[k] = std::max(e, tile.level_error[k - 1] / (1 - kMorphFraction));
+      }
+      auto switch_m = [&](size_t k) {  // distance from which level k is drawn
+        return k < levels && lod_error_px > 0
+                   ? static_cast<float>(tile.level_error[k] * fx / lod_error_px)
+                   : std::numeric_limits<float>::max();
+      };
       float deepest = 0;
-      for (int s = 1; s <= kTileCells; s *= 2) {
+      for (size_t k = 0; k < levels; ++k) {
         Range r{idx.size(), 0};
-        const std::vector<int> xs = samples(i0, i1, s), ys = samples(j0, j1, s);
-        float error = 0;  // largest height gap between this level and the full grid
-        auto z = [&](int i, int j) { return full.vertices[vid(i, j)].z(); };
-        for (size_t b = 0; b + 1 < ys.size(); ++b)
-          for (size_t a = 0; a + 1 < xs.size(); ++a) {
-            const uint32_t p = vid(xs[a], ys[b]), q = vid(xs[a + 1], ys[b]);
-            const uint32_t c = vid(xs[a], ys[b + 1]), d = vid(xs[a + 1], ys[b + 1]);
+        const float morph_from = (1 - kMorphFraction) * switch_m(k + 1);
+        auto vertex = [&](int i, int j, float drop) {  // drop: below the surface (skirts)
+          const uint32_t id = static_cast<uint32_t>(v.size() / kFloatsPerVertex);
+          const Eigen::Vector3f& p = full.vertices[grid(i, j)];
+          const Eigen::Vector3f& nrm = full.normals[grid(i, j)];
+          const float coarse = k + 1 < levels ? surface(k + 1, i, j) : p.z();
+          v.insert(v.end(), {p.x(), p.y(), p.z() - drop, nrm.x(), nrm.y(), nrm.z(), coarse - drop,
+                             morph_from});
+          return id;
+        };
+        const std::vector<int>&X = xs[k], &Y = ys[k];
+        const uint32_t base = static_cast<uint32_t>(v.size() / kFloatsPerVertex);
+        for (int y : Y)
+          for (int x : X) vertex(x, y, 0.f);
+        auto at = [&](size_t a, size_t b) {
+          return base + static_cast<uint32_t>(b * X.size() + a);
+        };
+        for (size_t b = 0; b + 1 < Y.size(); ++b)
+          for (size_t a = 0; a + 1 < X.size(); ++a) {
+            const uint32_t p = at(a, b), q = at(a + 1, b), c = at(a, b + 1), d = at(a + 1, b + 1);
             idx.insert(idx.end(), {p, q, d, p, d, c});
-            // the coarse cell's two triangles (diagonal p-d) against each full-grid vertex
-            const float zp = z(xs[a], ys[b]), zq = z(xs[a + 1], ys[b]);
-            const float zc = z(xs[a], ys[b + 1]), zd = z(xs[a + 1], ys[b + 1]);
-            for (int j = ys[b]; j <= ys[b + 1]; ++j)
-              for (int i = xs[a]; i <= xs[a + 1]; ++i) {
-                const float u =
-                    static_cast<float>(i - xs[a]) / static_cast<float>(xs[a + 1] - xs[a]);
-                const float w =
-                    static_cast<float>(j - ys[b]) / static_cast<float>(ys[b + 1] - ys[b]);
-                const float coarse = u >= w ? zp + u * (zq - zp) + w * (zd - zq)
-                                            : zp + w * (zc - zp) + u * (zd - zc);
-                error = std::max(error, std::abs(z(i, j) - coarse));
-              }
           }
-        tile.level_error.push_back(error);
         // skirts: each edge segment hangs a vertical strip below the surface, deep enough to
-        // cover the gap to a neighbour drawn at another stride. A crack is only ever seen from
+        // cover the gap to a neighbour drawn at another level. A crack is only ever seen from
         // outside the tile whose skirt fills it, so skirts face outwards (the view culls back
-        // faces): walking the edge from a to b, the tile lies on the left for `outward`
-        const float depth = 2 * error + kSkirtMargin;
+        // faces): walking an edge along +x or +y, the tile is on the left of north and west
+        const float depth = 2 * tile.level_error[std::min(k + 1, levels - 1)] + kSkirtMargin;
         deepest = std::max(deepest, depth);
-        auto skirt = [&](const std::vector<uint32_t>& edge, bool outward) {
-          for (size_t k = 0; k + 1 < edge.size(); ++k) {
-            const uint32_t a = edge[k], b = edge[k + 1];
-            const uint32_t base = static_cast<uint32_t>(v.size() / kFloatsPerVertex);
-            for (uint32_t e : {a, b}) {
-              Eigen::Vector3f p = full.vertices[e];
-              p.z() -= depth;
-              push_vertex(v, p, full.normals[e], 0.f);
-            }
+        auto skirt = [&](bool along_x, size_t fixed, bool outward) {
+          const size_t len = along_x ? X.size() : Y.size();
+          for (size_t e = 0; e + 1 < len; ++e) {
+            const size_t a0 = along_x ? e : fixed, b0 = along_x ? fixed : e;
+            const size_t a1 = along_x ? e + 1 : fixed, b1 = along_x ? fixed : e + 1;
+            const uint32_t a = at(a0, b0), b = at(a1, b1);
+            const uint32_t a_low = vertex(X[a0], Y[b0], depth);
+            const uint32_t b_low = vertex(X[a1], Y[b1], depth);
             if (outward)
-              idx.insert(idx.end(), {a, b, base + 1, a, base + 1, base});
+              idx.insert(idx.end(), {a, b, b_low, a, b_low, a_low});
             else
-              idx.insert(idx.end(), {a, base + 1, b, a, base, base + 1});
+              idx.insert(idx.end(), {a, b_low, b, a, a_low, b_low});
           }
         };
-        std::vector<uint32_t> south, north, west, east;
-        for (int x : xs) south.push_back(vid(x, j0)), north.push_back(vid(x, j1));
-        for (int y : ys) west.push_back(vid(i0, y)), east.push_back(vid(i1, y));
-        skirt(south, false);  // edges run along +x or +y: the tile is left of north and west
-        skirt(north, true);
-        skirt(west, true);
-        skirt(east, false);
+        skirt(true, 0, false);              // south
+        skirt(true, Y.size() - 1, true);    // north
+        skirt(false, 0, true);              // west
+        skirt(false, X.size() - 1, false);  // east
         r.count = static_cast<GLsizei>(idx.size() - r.first);
         tile.levels.push_back(r);
-        if (s >= std::max(i1 - i0, j1 - j0)) break;
+        tile.switch_m.push_back(switch_m(k));
       }
       tile.box.lo.z() -= deepest;
       tiles.push_back(tile);
@@ -619,12 +633,8 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
   info_ = std::string(reinterpret_cast<const char*>(glGetString(GL_VENDOR))) + " / " +
           reinterpret_cast<const char*>(glGetString(GL_RENDERER)) + " / " +
           reinterpret_cast<const char*>(glGetString(GL_VERSION));
-  for (int gt = 0; gt < 2; ++gt) {
-    const std::string defines = gt ? "#define GROUND_TRUTH\n" : "";
-    gl_->terrain_program[gt].id =
-        link(kTerrainVertex, kSurfaceFragment, defines + "#define TERRAIN\n");
-    gl_->object_program[gt].id = link(kObjectVertex, kSurfaceFragment, defines);
-  }
+  gl_->terrain_program.id = link(kTerrainVertex, kSurfaceFragment, "#define TERRAIN\n");
+  gl_->object_program.id = link(kObjectVertex, kSurfaceFragment);
   gl_->shade_program.id = link(kShadeVertex, kShadeFragment);
   glGenVertexArrays(1, &gl_->empty_vao);  // the full-screen triangle has no vertex buffer
   std::normal_distribution<float> normal(0.f, 1.f);
@@ -658,8 +668,7 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
       }
   }
 
-  // off-screen framebuffers. Pass 1: surface and depth textures, (linear depth, id); pass 2:
-  // colour
+  // off-screen framebuffers. Pass 1: the surface texture and a depth buffer; pass 2: colour
   auto rb = [&](GLenum format, GLenum attach) {
     GLuint r;
     glGenRenderbuffers(1, &r);
@@ -668,25 +677,16 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, attach, GL_RENDERBUFFER, r);
     return r;
   };
-  auto tex = [&](GLenum internal, GLenum format, GLenum type, GLenum attach) {
-    GLuint t;
-    glGenTextures(1, &t);
-    glBindTexture(GL_TEXTURE_2D, t);
-    glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(internal), p.width_px, p.height_px, 0, format,
-                 type, nullptr);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, attach, GL_TEXTURE_2D, t, 0);
-    return t;
-  };
   glGenFramebuffers(1, &gl_->fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, gl_->fbo);
-  gl_->surface_tex = tex(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, GL_COLOR_ATTACHMENT0);
-  gl_->depthid_rb = rb(GL_RG32F, GL_COLOR_ATTACHMENT1);
-  gl_->depth_tex =
-      tex(GL_DEPTH_COMPONENT24, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, GL_DEPTH_ATTACHMENT);
-  const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-  glDrawBuffers(2, bufs);
+  glGenTextures(1, &gl_->surface_tex);
+  glBindTexture(GL_TEXTURE_2D, gl_->surface_tex);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, p.width_px, p.height_px, 0, GL_RGBA, GL_FLOAT,
+               nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, gl_->surface_tex, 0);
+  gl_->depth_rb = rb(GL_DEPTH_COMPONENT24, GL_DEPTH_ATTACHMENT);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw std::runtime_error("renderer: the off-screen framebuffer is incomplete");
   glGenFramebuffers(1, &gl_->shade_fbo);
@@ -695,7 +695,7 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw std::runtime_error("renderer: the off-screen framebuffer is incomplete");
 
-  gl_->terrain = build_terrain(world.terrain(), gl_->tiles);
+  gl_->terrain = build_terrain(world.terrain(), Kr_.fx, p.lod_error_px, gl_->tiles);
   gl_->terrain.vertices.clear();
   gl_->rocks = build_rocks(world, gl_->tiles);
   gl_->rover = build_mesh(world.rover_mesh(), static_cast<float>(kRoverId));
@@ -809,17 +809,11 @@ Renderer::~Renderer() {
   if (gl_ && gl_->ctx) OSMesaDestroyContext(gl_->ctx);
 }
 
-void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
+void Renderer::draw_scene(const View& view_pose) {
   const int w = p_.width_px, h = p_.height_px;
   glBindFramebuffer(GL_FRAMEBUFFER, gl_->fbo);
-  const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-  glDrawBuffers(ground_truth ? 2 : 1, bufs);
-  const float clear_surface[4] = {0.f, 0.f, 0.f, 0.f};  // alpha 0: the sky
-  glClearBufferfv(GL_COLOR, 0, clear_surface);
-  if (ground_truth) {
-    const float clear_depthid[4] = {0.f, static_cast<float>(kSkyId), 0.f, 0.f};
-    glClearBufferfv(GL_COLOR, 1, clear_depthid);
-  }
+  const float sky[4] = {0.f, kMaterialSky, 0.f, static_cast<float>(kSkyId)};
+  glClearBufferfv(GL_COLOR, 0, sky);
   glClear(GL_DEPTH_BUFFER_BIT);
 
   // view: world -> OpenCV camera -> GL camera (y and z flipped); projection from intrinsics,
@@ -839,18 +833,13 @@ void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
   const Eigen::Matrix4f view_projection = P * cv2gl * to_gl(X_CW);
   const Eigen::Vector3f sun = sun_direction(p_);
   const Eigen::Vector3f eye = view_pose.X_WC.translation().cast<float>();
-  const Eigen::Vector3f forward = view_pose.X_WC.linear().col(2).cast<float>();
   auto common = [&](Program& prog, const GlDraw& d, const Eigen::Matrix4f* model, int material) {
     glUseProgram(prog.id);
     glUniformMatrix4fv(prog("view_projection"), 1, GL_FALSE, view_projection.data());
-    if (ground_truth) {
-      glUniform3f(prog("eye"), eye.x(), eye.y(), eye.z());
-      glUniform3f(prog("forward"), forward.x(), forward.y(), forward.z());
-    }
     if (model) {
       glUniformMatrix4fv(prog("model"), 1, GL_FALSE, model->data());
       glUniform3f(prog("sun_dir"), sun.x(), sun.y(), sun.z());
-      glUniform1f(prog("material"), static_cast<float>(material) / 255.f);
+      glUniform1f(prog("material"), static_cast<float>(material));
     }
     glBindVertexArray(d.vao);
   };
@@ -907,13 +896,12 @@ void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
   std::sort(shown.begin(), shown.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
   const float fx = static_cast<float>(Kr_.fx);
-  const int gt = ground_truth ? 1 : 0;
   const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
   glEnable(GL_CULL_FACE);
   if (gl_->rocks.count) {
     // rocks first: they hide terrain. By their projected size at the tile's nearest point:
     // full detail, a coarse stand-in under rock_coarse_px, left out under rock_min_px
-    common(gl_->object_program[gt], gl_->rocks, &identity, kMaterialRock);
+    common(gl_->object_program, gl_->rocks, &identity, kMaterialRock);
     for (const auto& [d, tile] : shown) {
       auto rocks_over = [&](double px) {  // how many of the tile's rocks project over px
         const float d_min = static_cast<float>(px) * d / fx;
@@ -934,19 +922,19 @@ void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
     }
     flush();
   }
-  common(gl_->terrain_program[gt], gl_->terrain, nullptr, kMaterialTerrain);
+  Program& tp = gl_->terrain_program;
+  common(tp, gl_->terrain, nullptr, kMaterialTerrain);
+  glUniform3f(tp("eye"), eye.x(), eye.y(), eye.z());
+  glUniform1f(tp("morph_span"), kMorphFraction / (1 - kMorphFraction));
   for (const auto& [d, tile] : shown) {
     size_t level = 0;
-    const float max_error_m = static_cast<float>(p_.lod_error_px) * d / fx;
-    while (p_.lod_error_px > 0 && level + 1 < tile->levels.size() &&
-           tile->level_error[level + 1] <= max_error_m)
-      ++level;
+    while (level + 1 < tile->levels.size() && tile->switch_m[level + 1] <= d) ++level;
     draw(tile->levels[level], triangles_.terrain);
   }
   flush();
   glDisable(GL_CULL_FACE);  // the rover's mesh comes from a file: no winding is promised
   const Eigen::Matrix4f X_WB = to_gl(view_pose.X_WB);
-  common(gl_->object_program[gt], gl_->rover, &X_WB, kMaterialRover);
+  common(gl_->object_program, gl_->rover, &X_WB, kMaterialRover);
   draw({0, gl_->rover.count}, triangles_.rover);
   flush();
 
@@ -955,9 +943,9 @@ void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
   glDisable(GL_DEPTH_TEST);
   Program& sp = gl_->shade_program;
   glUseProgram(sp.id);
-  const GLuint textures[] = {gl_->surface_tex, gl_->depth_tex, gl_->light_map};
-  const char* samplers[] = {"surface", "depth", "light_map"};
-  for (int i = 0; i < 3; ++i) {
+  const GLuint textures[] = {gl_->surface_tex, gl_->light_map};
+  const char* samplers[] = {"surface", "light_map"};
+  for (int i = 0; i < 2; ++i) {
     glActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(i));
     glBindTexture(GL_TEXTURE_2D, textures[i]);
     glUniform1i(sp(samplers[i]), i);
@@ -972,7 +960,6 @@ void Renderer::draw_scene(const View& view_pose, bool ground_truth) {
   const Eigen::Matrix3f ray_of_pixel = view_pose.X_WC.linear().cast<float>() * K_inv;
   glUniformMatrix3fv(sp("ray_of_pixel"), 1, GL_FALSE, ray_of_pixel.data());
   glUniform3f(sp("eye"), eye.x(), eye.y(), eye.z());
-  glUniform2f(sp("near_far"), n, f);
   glUniform3fv(sp("albedo"), 3, kAlbedo);
   glUniform3f(sp("zenith"), kZenith.x(), kZenith.y(), kZenith.z());
   glUniform3f(sp("horizon"), kHorizon.x(), kHorizon.y(), kHorizon.z());
@@ -1023,15 +1010,15 @@ void Renderer::render(const View& open, const View& close, CameraImage& out, Out
     v.X_WB =
         Eigen::Translation3d((1 - a) * open.X_WB.translation() + a * close.X_WB.translation()) *
         qb_open.slerp(a, qb_close);
-    draw_scene(v, ground_truth && last);
+    draw_scene(v);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->shade_fbo);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, gl_->rgba.data);
     if (ground_truth && last) {
-      gl_->depthid.create(h, w, CV_32FC2);
+      gl_->surface.create(h, w, CV_32FC4);
       glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->fbo);
-      glReadBuffer(GL_COLOR_ATTACHMENT1);
-      glReadPixels(0, 0, w, h, GL_RG, GL_FLOAT, gl_->depthid.data);
+      glReadBuffer(GL_COLOR_ATTACHMENT0);
+      glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, gl_->surface.data);
     }
     if (subframes > 1) cv::accumulate(gl_->rgba, gl_->accum);
   }
@@ -1041,12 +1028,12 @@ void Renderer::render(const View& open, const View& close, CameraImage& out, Out
     out.depth_m.create(h, w, CV_32F);
     out.instances.create(h, w, CV_16U);
     for (int r = 0; r < h; ++r) {
-      const cv::Vec2f* di = gl_->depthid.ptr<cv::Vec2f>(r);
+      const cv::Vec4f* surface = gl_->surface.ptr<cv::Vec4f>(r);
       float* dep = out.depth_m.ptr<float>(r);
       uint16_t* id = out.instances.ptr<uint16_t>(r);
       for (int c = 0; c < w; ++c) {
-        id[c] = static_cast<uint16_t>(std::lround(di[c][1]));
-        dep[c] = id[c] == kSkyId ? 0.f : di[c][0];
+        id[c] = static_cast<uint16_t>(std::lround(surface[c][3]));
+        dep[c] = id[c] == kSkyId ? 0.f : surface[c][2];
       }
     }
   } else {

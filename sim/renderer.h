@@ -75,7 +75,7 @@ class Renderer {
   struct Gl;
   void bake_light(const World& world);
   // into the framebuffer, from the undistorted camera Kr_
-  void draw_scene(const View& v, bool ground_truth);
+  void draw_scene(const View& v);
   template <class T>
   void sensor(const T* colour, int channels, CameraImage& out);
   CameraParams p_;
