@@ -23,7 +23,7 @@ struct CameraParams {
   double exposure_ms = 30;         // shutter open time (motion blur)
   double k1 = 0.0, k2 = 0.0;       // radial distortion (Brown: r' = r (1 + k1 r^2 + k2 r^4))
   // rendering cost
-  double lod_error_px = 1.0;     // terrain level of detail: the coarsest grid whose height error
+  double lod_error_px = 2.0;     // terrain level of detail: the coarsest grid whose height error
                                  // projects under this; 0 = full detail
   double rock_min_px = 1.0;      // rocks that project smaller than this are not drawn; 0 = all
   double rock_coarse_px = 12.0;  // ... smaller than this are drawn as a coarse hull; 0 = never

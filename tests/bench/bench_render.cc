@@ -38,12 +38,11 @@ static void BM_RenderFrame(benchmark::State& st) {
 BENCHMARK(BM_RenderFrame)
     ->ArgNames({"lod", "shadows", "gt"})
     ->Args({0, 1, 0})
-    ->Args({8, 0, 0})
-    ->Args({8, 1, 0})
-    ->Args({8, 1, 1})
-    ->Args({16, 1, 0})
-    ->Args({32, 1, 0})
-    ->Args({64, 1, 0})
+    ->Args({10, 1, 0})
+    ->Args({20, 0, 0})
+    ->Args({20, 1, 0})
+    ->Args({20, 1, 1})
+    ->Args({40, 1, 0})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);
 
