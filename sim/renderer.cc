@@ -159,11 +159,14 @@ void main() {
   // far ground would be new random texture in every frame, with no consistent flow
   vec2 fw = fwidth(q);
   float foot = sqrt(fw.x * fw.y);  // between the two axes: grazing views stretch one
-  vec4 resolved = 1.0 - smoothstep(0.25, 0.5, foot * vec4(2.0, 9.0, 37.0, 23.0));
-  float t = 0.5 * mix(0.5, vnoise(q * 2.0), resolved.x) + 0.3 * mix(0.5, vnoise(q * 9.0), resolved.y)
-      + 0.2 * mix(0.5, vnoise(q * 37.0), resolved.z);
+  // octaves an octave apart (2.2x) so that, at any distance, one lies at the pixel scale
+  vec4 resolved = 1.0 - smoothstep(0.25, 0.5, foot * vec4(4.5, 9.0, 18.0, 37.0));
+  float t = 0.4 * vnoise(q * 2.0) + 0.15 * mix(0.5, vnoise(q * 4.5), resolved.x)
+      + 0.15 * mix(0.5, vnoise(q * 9.0), resolved.y) + 0.15 * mix(0.5, vnoise(q * 18.0), resolved.z)
+      + 0.15 * mix(0.5, vnoise(q * 37.0), resolved.w);
+  float pebbles_resolved = 1.0 - smoothstep(0.25, 0.5, foot * 23.0);
   float edge = 0.03 + 0.5 * foot * 23.0;  // pebble rims widen to the pixel's footprint
-  float pebble = smoothstep(0.81 - edge, 0.81 + edge, vnoise(q * 23.0 + 7.0)) * resolved.w;
+  float pebble = smoothstep(0.81 - edge, 0.81 + edge, vnoise(q * 23.0 + 7.0)) * pebbles_resolved;
   vec3 a = albedo[material] * (0.65 + 0.7 * t) * (1.0 - 0.45 * pebble);
   vec3 c = a * (0.25 * horizon / 200.0 + 1.1 * light) * 255.0;
   float fog = 1.0 - exp(-haze * distance(world_pos, eye) / 100.0);
