@@ -26,4 +26,4 @@ goal:
   heading_deg: 0
 limits:
   max_time_s: 240
-expect: {outcome: "success"}  # observed: see README, "Regression suite"
+expect: {outcome: "collision"}   # observed: see README, "Regression suite"

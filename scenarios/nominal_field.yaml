@@ -1,6 +1,6 @@
 # The nominal field (k = 0.05, Spirit/Gusev): drive 10 m.
-# Observed: it touches a 9 cm rock (id 288) at t = 11 s; collision is the recorded outcome,
-# not the goal.
+# Observed: it crosses the line at 65 s after 15 avoidance turns. (With the earlier camera it
+# touched a 9 cm rock at t = 11 s.)
 name: nominal_field
 seed: 32
 world:
@@ -14,4 +14,4 @@ nav:
   avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
 goal: {kind: line, x_m: 5, heading_deg: 0}
 limits: {max_time_s: 150}
-expect: {outcome: "collision"}
+expect: {outcome: "success"}  # measured (it collided with the earlier camera)

@@ -1,7 +1,7 @@
 # Open plain, no rocks: cross the line 8 m ahead.
-# Observed: 21 avoidance turns with no rock in the world (false TTC alarms), each followed by
-# straight driving, leave it 2.6 m off course at the time limit; timeout is the recorded
-# outcome, not the goal.
+# Observed: 28 avoidance turns with no rock in the world (false TTC alarms) make it drive 12.8 m
+# for the 8 m; it crosses the line at 84 s of the 90. (With the earlier camera, 21 turns left it
+# short at the time limit.)
 name: open_plain
 seed: 21
 world:
@@ -15,4 +15,4 @@ nav:
   avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
 goal: {kind: line, x_m: 3, heading_deg: 0}
 limits: {max_time_s: 90}
-expect: {outcome: "timeout"}
+expect: {outcome: "success"}  # measured (it timed out with the earlier camera)

@@ -15,4 +15,4 @@ nav:
   avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 90}
-expect: {outcome: "timeout"}  # measured; succeeded before the anti-aliased camera (README)
+expect: {outcome: "success"}

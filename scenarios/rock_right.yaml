@@ -1,4 +1,5 @@
 # A rock right of the path, overlapping it: swerve left.
+# Observed: it touches the rock at t = 24.5 s; collision is the recorded outcome, not the goal.
 name: rock_right
 seed: 13
 world:
@@ -15,4 +16,4 @@ nav:
   avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 90}
-expect: {outcome: "timeout"}  # measured; succeeded before the anti-aliased camera (README)
+expect: {outcome: "collision"}  # measured (it succeeded with the earlier camera)

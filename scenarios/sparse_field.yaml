@@ -12,4 +12,4 @@ nav:
   avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
 goal: {kind: line, x_m: 5, heading_deg: 0}
 limits: {max_time_s: 150}
-expect: {outcome: "stuck"}  # measured; succeeded before the anti-aliased camera (README)
+expect: {outcome: "success"}

@@ -17,4 +17,4 @@ nav:
   avoid: {ttc_threshold_s: 2.0, roi_bottom: 0.6}
 goal: {kind: target, target_rock: 1, stop_within_m: 1.0}
 limits: {max_time_s: 90}
-expect: {outcome: "target_lost"}  # measured; succeeded before the anti-aliased camera (README)
+expect: {outcome: "success"}

@@ -1,4 +1,5 @@
 # A wall of rocks across the path with one 1.2 m opening, 1.5 m left of the path.
+# Observed: it touches rock 6 of the wall at t = 20 s; collision is the recorded outcome.
 name: wall_opening
 seed: 15
 world:
@@ -24,4 +25,4 @@ nav:
   avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 120}
-expect: {outcome: "collision"}  # measured; succeeded before the anti-aliased camera (README)
+expect: {outcome: "collision"}  # measured (it succeeded with the earlier camera)

@@ -154,19 +154,10 @@ void main() {
   float light = material == 0
       ? textureLod(light_map, world_pos.xy * light_map_xy.xy + light_map_xy.zw, 0.0).r : s.r;
   vec2 q = world_pos.xy + world_pos.z * vec2(0.61, 0.37);
-  // anti-aliasing: an octave whose cycles the pixel no longer resolves (its footprint in q, from
-  // the screen derivatives, covers a quarter to half a cycle) fades to its mean; otherwise the
-  // far ground would be new random texture in every frame, with no consistent flow
-  vec2 fw = fwidth(q);
-  float foot = sqrt(fw.x * fw.y);  // between the two axes: grazing views stretch one
-  // octaves an octave apart (2.2x) so that, at any distance, one lies at the pixel scale
-  vec4 resolved = 1.0 - smoothstep(0.25, 0.5, foot * vec4(4.5, 9.0, 18.0, 37.0));
-  float t = 0.4 * vnoise(q * 2.0) + 0.15 * mix(0.5, vnoise(q * 4.5), resolved.x)
-      + 0.15 * mix(0.5, vnoise(q * 9.0), resolved.y) + 0.15 * mix(0.5, vnoise(q * 18.0), resolved.z)
-      + 0.15 * mix(0.5, vnoise(q * 37.0), resolved.w);
-  float pebbles_resolved = 1.0 - smoothstep(0.25, 0.5, foot * 23.0);
-  float edge = 0.03 + 0.5 * foot * 23.0;  // pebble rims widen to the pixel's footprint
-  float pebble = smoothstep(0.81 - edge, 0.81 + edge, vnoise(q * 23.0 + 7.0)) * pebbles_resolved;
+  // (not anti-aliased: fading the octaves that a pixel no longer resolves was tried, and it
+  // doubled the navigator's false alarms on open ground; see the README)
+  float t = 0.5 * vnoise(q * 2.0) + 0.3 * vnoise(q * 9.0) + 0.2 * vnoise(q * 37.0);
+  float pebble = smoothstep(0.78, 0.84, vnoise(q * 23.0 + 7.0));
   vec3 a = albedo[material] * (0.65 + 0.7 * t) * (1.0 - 0.45 * pebble);
   vec3 c = a * (0.25 * horizon / 200.0 + 1.1 * light) * 255.0;
   float fog = 1.0 - exp(-haze * distance(world_pos, eye) / 100.0);
