@@ -278,7 +278,8 @@ constexpr int kTileCells = 16;
 constexpr float kSkirtMargin = 0.02f;   // m, skirt depth beyond the gap it covers
 constexpr float kMorphFraction = 0.3f;  // a terrain level morphs into the next one over the
                                         // last 30 % of the distance before it switches
-constexpr int kFloatsPerVertex = 8;     // position, normal, id, shadow factor
+constexpr int kFloatsPerVertex = 8;     // position, normal, then id and shadow factor (rocks,
+                                        // rover) or coarser height and morph start (terrain)
 // materials in the surface texture: index into the shading pass's albedos
 constexpr int kMaterialTerrain = 0, kMaterialRock = 1, kMaterialRover = 2;
 constexpr float kMaterialSky = -1.f;

@@ -207,6 +207,56 @@ TEST(Renderer, LevelOfDetailKeepsTheViewWithoutCracks) {
   EXPECT_LT(rel[rel.size() / 2], 0.005);
 }
 
+TEST(Renderer, TerrainLevelsMorphInsteadOfPopping) {
+  // creep forward in 2 mm steps across level switches: a pixel's depth then changes by about the
+  // step, except where a level switch snaps the terrain to its coarser shape (a pop), which the
+  // morph prevents
+  WorldScenario s = textured();
+  s.world.terrain.rms_slope_deg = 6.0;
+  s.world.rocks.explicit_rocks.clear();
+  s.camera.lod_error_px = 8;  // coarse levels, so that a pop would be large
+  World w(s);
+  Renderer r(s.camera, w, 1);
+  const Eigen::Isometry3d X_BC = camera_in_body(s.camera);
+  CameraImage prev, cur;
+  size_t switches = 0, prev_triangles = 0;
+  double worst = 0;
+  int most_jumps = 0;  // pixels whose depth changed by over 1 cm in one step, worst step
+  for (int step = 0; step <= 150; ++step) {
+    const Eigen::Isometry3d X_WB = w.rover().X_WB * Eigen::Translation3d(0.002 * step, 0, 0);
+    r.render(X_WB * X_BC, X_WB, cur);
+    const size_t triangles = r.last_triangles().terrain;
+    if (step > 0) {
+      switches += triangles != prev_triangles;
+      int jumps = 0;
+      for (int v = 1; v + 1 < cur.depth_m.rows; ++v)
+        for (int u = 1; u + 1 < cur.depth_m.cols; ++u) {
+          double lo = 1e9, hi = 0;  // skip silhouettes: depth edges in either frame
+          for (const cv::Mat* d : {&prev.depth_m, &cur.depth_m})
+            for (int dv = -1; dv <= 1; ++dv)
+              for (int du = -1; du <= 1; ++du) {
+                const double z = d->at<float>(v + dv, u + du);
+                lo = std::min(lo, z), hi = std::max(hi, z);
+              }
+          if (lo <= 0 || hi > 1.02 * lo) continue;
+          const double change = cur.depth_m.at<float>(v, u) - prev.depth_m.at<float>(v, u);
+          worst = std::max(worst, std::abs(change));
+          jumps += std::abs(change) > 0.01;
+        }
+      most_jumps = std::max(most_jumps, jumps);
+    }
+    prev_triangles = triangles;
+    std::swap(prev, cur);
+  }
+  std::printf("%zu level changes, largest depth change %.4f m, most jumps %d\n", switches, worst,
+              most_jumps);
+  ASSERT_GE(switches, 3u);  // the walk did cross level switches
+  // measured: 2.3 cm and 3 pixels with the morph, 4.6 cm and 7 pixels when levels just switch
+  // (a step moves the camera by 2 mm; grazing ground and the far terrain make the rest)
+  EXPECT_LT(worst, 0.035);
+  EXPECT_LE(most_jumps, 4);
+}
+
 TEST(Renderer, RadialDistortionMovesPointsAsTheModelSays) {
   WorldScenario s = textured();
   s.camera.k1 = -0.2;
