@@ -582,17 +582,22 @@ void draw_range(const Range& r) {
                    reinterpret_cast<void*>(r.first * sizeof(uint32_t)));
 }
 
-// A colour texture with a framebuffer around it, for the passes drawn once at start.
-GLuint texture_target(GLenum format, int size, GLuint& fbo) {
+// An empty w x h texture, bound, filtered by `filter` and clamped at its edges.
+GLuint new_texture(GLenum internal, int w, int h, GLenum format, GLenum type, GLint filter) {
   GLuint tex;
   glGenTextures(1, &tex);
   glBindTexture(GL_TEXTURE_2D, tex);
-  glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(format), size, size, 0, GL_RED,
-               GL_UNSIGNED_BYTE, nullptr);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(internal), w, h, 0, format, type, nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  return tex;
+}
+
+// A colour texture with a framebuffer around it, for the passes drawn once at start.
+GLuint texture_target(GLenum format, int size, GLuint& fbo) {
+  const GLuint tex = new_texture(format, size, size, GL_RED, GL_UNSIGNED_BYTE, GL_LINEAR);
   glGenFramebuffers(1, &fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo);
   glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex, 0);
@@ -674,12 +679,8 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
   };
   glGenFramebuffers(1, &gl_->fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, gl_->fbo);
-  glGenTextures(1, &gl_->surface_tex);
-  glBindTexture(GL_TEXTURE_2D, gl_->surface_tex);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, p.width_px, p.height_px, 0, GL_RGBA, GL_FLOAT,
-               nullptr);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  gl_->surface_tex =
+      new_texture(GL_RGBA32F, p.width_px, p.height_px, GL_RGBA, GL_FLOAT, GL_NEAREST);
   glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, gl_->surface_tex, 0);
   gl_->depth_rb = rb(GL_DEPTH_COMPONENT24, GL_DEPTH_ATTACHMENT);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
@@ -714,14 +715,7 @@ void Renderer::bake_light(const World& world) {
   std::vector<float> shadow_depth;
   if (ns > 0) {
     const GLuint program = link(kShadowVertex, kShadowFragment);
-    glGenTextures(1, &shadow_tex);
-    glBindTexture(GL_TEXTURE_2D, shadow_tex);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, ns, ns, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
-                 nullptr);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    shadow_tex = new_texture(GL_DEPTH_COMPONENT24, ns, ns, GL_DEPTH_COMPONENT, GL_FLOAT, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
     glGenFramebuffers(1, &shadow_fbo);
