@@ -33,6 +33,7 @@ Navigator::Navigator(const NavParams& params)
   status_.reserve(n);
   error_.reserve(n);
   d_.flow.reserve(n);
+  d_.tracked_from.reserve(n);
   d_.flow_ttc.reserve(n);
   d_.flow_cluster.reserve(n);
   const size_t k = static_cast<size_t>(p_.clusters.clusters);
@@ -65,6 +66,7 @@ const Decision& Navigator::step(const Frame& frame) {
   d.frame = frame_++;
   d.t_s = frame.t_s;
   d.flow.clear();
+  d.tracked_from.clear();
   d.flow_ttc.clear();
   d.flow_cluster.clear();
   d.clusters.clear();
@@ -89,7 +91,10 @@ const Decision& Navigator::step(const Frame& frame) {
   if (have_prev_ && !from_.empty()) {
     lk_.track(prev_pyr_, cur_pyr_, from_, to_, status_, error_);
     for (size_t i = 0; i < features_.size(); ++i)
-      if (status_[i] == TrackStatus::kOk) d.flow.push_back({from_[i], to_[i]});
+      if (status_[i] == TrackStatus::kOk) {
+        d.flow.push_back({from_[i], to_[i]});
+        d.tracked_from.push_back(from_[i]);
+      }
     if (track_target) {
       tg.previous = tg.position;
       tg.tracked = status_.back() == TrackStatus::kOk;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "sim/episode.h"
+#include "sim/scorecard.h"
 
 namespace roverloop {
 
@@ -13,6 +14,13 @@ namespace roverloop {
 // figures under "timing"; provenance under "scenario" and "versions".
 nlohmann::json summary_json(const sim::EpisodeResult& r, const sim::Scenario& s,
                             const std::string& scenario_file);
+
+// The perception scorecard's summary (summary.json "score", meta.json "score") and one frame's
+// score (perception.jsonl "score").
+nlohmann::json score_json(const sim::ScoreSummary& s);
+nlohmann::json frame_score_json(const sim::FrameScore& f);
+// The score's headline figures in a few lines on stdout.
+void print_score(const nlohmann::json& score);
 
 // Throws InputError when the file cannot be written.
 void write_trajectory_csv(const std::string& path, const std::vector<sim::TrajectoryRow>& rows);

@@ -87,7 +87,9 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
   so.expected_frames =
       o.frames > 0 ? o.frames : static_cast<int>(sc.limits.max_time_s * sc.camera.fps);
   int written = 0;
+  sim::Scorecard score(sc);  // every recording says how trackable its frames are
   auto observer = [&](const sim::FrameView& v) {
+    score.add(v);
     if (!seq) {
       seq = std::make_unique<SequenceWriter>(q.dir.string(), v.K, so);
       write_rocks_csv(q.dir / "rocks.csv", v.world);
@@ -120,6 +122,7 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
   meta["duration_s"] = res.end_time_s;
   meta["outcome"] = res.outcome;
   meta["cause"] = res.cause;
+  meta["score"] = score_json(score.summary(res.metrics.distance_m));
   meta["camera"] = {{"width", K.width}, {"height", K.height}, {"fx", K.fx},
                     {"fy", K.fy},       {"cx", K.cx},         {"cy", K.cy},
                     {"k1", K.k1},       {"k2", K.k2},         {"fps", sc.camera.fps}};
@@ -146,7 +149,8 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
           {"frames", written},
           {"outcome", res.outcome},
           {"duration_s", res.end_time_s},
-          {"wall_s", res.timing.wall_s}};
+          {"wall_s", res.timing.wall_s},
+          {"score", meta["score"]}};
 }
 
 int run_record(const RecordOptions& o) {
@@ -204,6 +208,7 @@ int run_record(const RecordOptions& o) {
     std::printf("%s: %d frames in %.1f s (%.1f frames/s, world and renderer set-up included), %s\n",
                 seqs[i].dir.string().c_str(), n, wall, wall > 0 ? n / wall : 0.0,
                 e["outcome"].get<std::string>().c_str());
+    if (seqs.size() == 1) print_score(e["score"]);
   }
   if (seqs.size() > 1) {
     write_json((fs::path(o.out) / "index.json").string(), index);

@@ -38,7 +38,21 @@ struct RunOptions {
   bool no_video = false;
   bool dump_config = false;
   bool quiet = false;
+  bool score = false;
 };
+
+// The scorecard's marks over the overlay: wrong vectors red, a false trigger named.
+void mark_score(const nav::Decision& d, const sim::FrameScore& f, const sim::ScoreParams& p,
+                int image_width, cv::Mat& overlay) {
+  const float s = static_cast<float>(overlay.cols) / static_cast<float>(image_width);
+  for (size_t i = 0; i < f.errors.size() && i < d.flow.size(); ++i)
+    if (f.errors[i] > p.wrong_px)
+      cv::circle(overlay, d.flow[i].to * s, 5, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
+  if (f.trigger)
+    cv::putText(overlay, f.trigger_true ? "true trigger" : "FALSE TRIGGER", {8, 40},
+                cv::FONT_HERSHEY_SIMPLEX, 0.6,
+                f.trigger_true ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
+}
 
 int run_run(const RunOptions& o) {
   const sim::Scenario sc = load_scenario(o.scenario, o.set, true);
@@ -82,8 +96,13 @@ int run_run(const RunOptions& o) {
   double next_report = 0;
 
   // observers: read-only, they see each frame after the navigator decided
+  std::unique_ptr<sim::Scorecard> score;
+  if (o.score) score = std::make_unique<sim::Scorecard>(sc);
   auto observer = [&](const sim::FrameView& v) {
-    perception << perception_json(v.decision).dump() << '\n';
+    const sim::FrameScore* fs = score ? &score->add(v) : nullptr;
+    nlohmann::json pj = perception_json(v.decision);
+    if (fs) pj["score"] = frame_score_json(*fs);
+    perception << pj.dump() << '\n';
     path.push_back(v.row);
     if (!big_map) {
       big_map = std::make_unique<MapView>(v.world, sc, 900);
@@ -91,6 +110,7 @@ int run_run(const RunOptions& o) {
     }
     if (video) {
       nav::draw_overlay(v.image.gray, v.decision, overlay);
+      if (fs) mark_score(v.decision, *fs, score->params(), v.image.gray.cols, overlay);
       map_img = map->draw(path, v.world.rover().X_WB);
       cv::hconcat(overlay, map_img, side);
       char text[96];
@@ -112,7 +132,9 @@ int run_run(const RunOptions& o) {
   };
   sim::EpisodeResult res;
   try {
-    res = sim::run_episode(sc, observer, progress);
+    res = sim::run_episode(sc, observer, progress,
+                           o.score ? sim::Renderer::Outputs::kGroundTruth
+                                   : sim::Renderer::Outputs::kColour);
   } catch (const std::invalid_argument& e) {  // bad parameters found while building the world
     throw InputError(o.scenario + ": " + e.what());
   } catch (const std::runtime_error& e) {  // no OSMesa, unreadable asset
@@ -121,7 +143,8 @@ int run_run(const RunOptions& o) {
   if (tty && !o.quiet) std::fprintf(stderr, "\n");
   if (video) video->close();
 
-  const nlohmann::json summary = summary_json(res, sc, o.scenario);
+  nlohmann::json summary = summary_json(res, sc, o.scenario);
+  if (score) summary["score"] = score_json(score->summary(res.metrics.distance_m));
   write_json((dir / "summary.json").string(), summary);
   write_trajectory_csv((dir / "trajectory.csv").string(), res.trajectory);
   if (big_map && !path.empty()) {
@@ -144,6 +167,7 @@ int run_run(const RunOptions& o) {
   std::printf(
       "wall %.2f s (physics %.2f, render %.2f, navigator %.2f = %.2f ms/frame)   %.1fx real time\n",
       t.wall_s, t.physics_s, t.render_s, t.nav_s, t.nav_ms_per_frame, t.realtime_factor);
+  if (score) print_score(summary["score"]);
   std::printf("wrote %s/ (summary.json trajectory.csv perception.jsonl map.png%s)\n", out.c_str(),
               video ? " overlay.mp4" : "");
   return 0;
@@ -161,6 +185,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
   c->add_flag("--no-video", o->no_video, "do not write overlay.mp4");
   c->add_flag("--dump-config", o->dump_config, "print the fully resolved scenario and exit");
   c->add_flag("-q,--quiet", o->quiet, "no progress line");
+  c->add_flag("--score", o->score,
+              "judge each perception stage against the renderer's ground truth (summary.json "
+              "score, perception.jsonl, overlay marks)");
   c->callback([o, &exit_code] { exit_code = run_run(*o); });
 }
 

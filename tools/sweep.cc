@@ -105,14 +105,21 @@ SweepSpec load_sweep(const std::string& path) {
     throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (!root.IsMap()) throw InputError(path + ": a sweep file is a YAML mapping");
-  const std::set<std::string> known = {"name",  "scenarios", "grid",     "zip",
-                                       "seeds", "set",       "timeout_s"};
+  const std::set<std::string> known = {"name", "scenarios", "grid",      "zip",
+                                       "seeds", "set",      "timeout_s", "score"};
   for (const auto& kv : root)
     if (!known.count(kv.first.Scalar()))
       throw InputError(sim::where(path, kv.first) + ": unknown key '" + kv.first.Scalar() +
-                       "'; allowed: name, scenarios, grid, zip, seeds, set, timeout_s");
+                       "'; allowed: name, scenarios, grid, zip, seeds, set, timeout_s, score");
   spec.name = root["name"] ? scalar_text(root["name"]) : fs::path(path).stem().string();
   if (root["timeout_s"]) spec.timeout_s = root["timeout_s"].as<double>();
+  if (root["score"]) {
+    try {
+      spec.score = root["score"].as<bool>();
+    } catch (const YAML::Exception&) {
+      throw InputError(sim::where(path, root["score"]) + ": score must be true or false");
+    }
+  }
   if (root["set"])
     for (const YAML::Node& s : root["set"]) spec.set.push_back(s.Scalar());
 
@@ -188,6 +195,9 @@ struct Row {
   int n = 0, success = 0, collision = 0, timeout = 0, stuck = 0, other = 0;
   double distance = 0, speed = 0, path_ratio = 0;
   int speed_n = 0;
+  // the scorecard's (episodes run with score: true)
+  int scored = 0, false_alarms = 0, missed = 0;
+  double scored_distance = 0, flow_over_3px = 0;
 };
 
 std::vector<Row> rows(const SweepSpec& spec, const std::vector<nlohmann::json>& records) {
@@ -213,6 +223,14 @@ std::vector<Row> rows(const SweepSpec& spec, const std::vector<nlohmann::json>& 
       x.speed += m["speed_m_per_h"].get<double>();
       x.path_ratio += m["path_ratio"].get<double>();
       ++x.speed_n;
+      if (j->contains("score") && (*j)["score"].is_object()) {
+        const auto& sc = (*j)["score"];
+        ++x.scored;
+        x.false_alarms += sc["false_alarms"].get<int>();
+        x.missed += sc["missed_hazards"].get<int>();
+        x.flow_over_3px += sc["flow_over_3px"].get<double>();
+        x.scored_distance += m["distance_m"].get<double>();
+      }
     }
   }
   return r;
@@ -231,7 +249,8 @@ std::string summary_csv(const SweepSpec& spec, const std::vector<nlohmann::json>
   o << "config,scenario";
   for (const std::string& a : spec.axes) o << ',' << a;
   o << ",episodes,success_rate,success_low95,success_high95,collision_rate,timeout_rate,"
-       "stuck_rate,other_rate,distance_between_collisions_m,mean_speed_m_per_h,mean_path_ratio\n";
+       "stuck_rate,other_rate,distance_between_collisions_m,mean_speed_m_per_h,mean_path_ratio,"
+       "false_alarms_per_10m,missed_hazards_per_episode,mean_flow_over_3px\n";
   const std::vector<Row> r = rows(spec, records);
   for (const SweepConfig& c : spec.configs) {
     const Row& x = r[static_cast<size_t>(c.id)];
@@ -249,7 +268,11 @@ std::string summary_csv(const SweepSpec& spec, const std::vector<nlohmann::json>
       << fmt(x.stuck / n, 4) << ',' << fmt(x.other / n, 4) << ','
       << (x.collision ? fmt(x.distance / x.collision, 3) : "") << ','
       << (x.speed_n ? fmt(x.speed / x.speed_n, 1) : "") << ','
-      << (x.speed_n ? fmt(x.path_ratio / x.speed_n, 3) : "") << '\n';
+      << (x.speed_n ? fmt(x.path_ratio / x.speed_n, 3) : "") << ','
+      << (x.scored && x.scored_distance > 0 ? fmt(10 * x.false_alarms / x.scored_distance, 3)
+                                            : "")
+      << ',' << (x.scored ? fmt(static_cast<double>(x.missed) / x.scored, 3) : "") << ','
+      << (x.scored ? fmt(x.flow_over_3px / x.scored, 4) : "") << '\n';
   }
   return o.str();
 }

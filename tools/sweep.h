@@ -37,6 +37,7 @@ struct SweepSpec {
   std::vector<int> seeds;
   std::vector<std::string> axes;  // swept parameter paths, grid first, in file order
   double timeout_s = 600;
+  bool score = false;  // episodes run with the perception scorecard (run --score)
   double max_time_s = 0;  // the longest episode limit over the configurations (for --plan)
   std::vector<SweepEpisode> episodes() const;
 };

@@ -147,6 +147,7 @@ int run_sweep(const SweepOptions& o) {
     fs::create_directories(edir, ec);
     Job j;
     j.argv = {self_path(), "run", c.scenario, "--no-video", "-q", "--out", edir.string()};
+    if (spec.score) j.argv.push_back("--score");
     for (const std::string& s : spec.set) j.argv.insert(j.argv.end(), {"--set", s});
     for (const auto& [p, v] : c.params) j.argv.insert(j.argv.end(), {"--set", p + "=" + v});
     j.argv.insert(j.argv.end(), {"--set", "seed=" + std::to_string(e.seed)});
@@ -196,6 +197,15 @@ int run_sweep(const SweepOptions& o) {
         rec["outcome"] = s["outcome"];
         rec["cause"] = s["cause"];
         rec["metrics"] = s["metrics"];
+        if (s.contains("score")) {  // the headline figures; the rest stays in summary.json
+          const nlohmann::json& sc = s["score"];
+          rec["score"] = {{"false_alarms", sc["false_alarms"]},
+                          {"alarms", sc["alarms"]},
+                          {"missed_hazards", sc["missed_hazards"]},
+                          {"flow_over_3px", sc["flow"]["over_3px"]},
+                          {"flow_median_px", sc["flow"]["median_px"]},
+                          {"foe_median_error_px", sc["foe"]["median_error_px"]}};
+        }
       } catch (const std::exception& ex) {
         rec["outcome"] = "error";
         rec["cause"] = std::string("unreadable summary.json: ") + ex.what();
