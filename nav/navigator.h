@@ -105,14 +105,14 @@ struct Decision {
   double dt_s = 0.0;  // interval from the previous frame; 0 on the first
   Behaviour behaviour = Behaviour::kCruise;
   Command command;
-  const char* reason = "";           // why this behaviour, in words
-  std::vector<cv::Point2f> corners;  // the feature set after this frame's top-up
-  int new_corners = 0;               // corners detected this frame
-  std::vector<FlowVector> flow;      // features tracked from the previous frame (start points
-                                     // de-rotated when nav.derotate is on)
+  const char* reason = "";                // why this behaviour, in words
+  std::vector<cv::Point2f> corners;       // the feature set after this frame's top-up
+  int new_corners = 0;                    // corners detected this frame
+  std::vector<FlowVector> flow;           // features tracked from the previous frame (start points
+                                          // de-rotated when nav.derotate is on)
   std::vector<cv::Point2f> tracked_from;  // per flow vector: its start point as tracked
-  std::vector<FeatureTtc> flow_ttc;  // per flow vector
-  std::vector<int> flow_cluster;     // per flow vector
+  std::vector<FeatureTtc> flow_ttc;       // per flow vector
+  std::vector<int> flow_cluster;          // per flow vector
   std::vector<ClusterInfo> clusters;
   FoeResult foe;
   AvoidState avoid;

@@ -22,6 +22,11 @@ struct CameraParams {
   int motion_blur_subframes = 1;   // 1 = no blur; N renders averaged over the exposure
   double exposure_ms = 30;         // shutter open time (motion blur)
   double k1 = 0.0, k2 = 0.0;       // radial distortion (Brown: r' = r (1 + k1 r^2 + k2 r^4))
+  // band limit (docs/camera.md): texture components fade out as their cells shrink from the
+  // start size to the end size in pixels; then an optics blur before the sensor noise
+  double texture_fade_start_px = 2.5;
+  double texture_fade_end_px = 1.0;
+  double psf_sigma_px = 0.35;  // Gaussian point-spread function of the lens, sigma; 0 = none
   // rendering cost
   double lod_error_px = 2.0;     // terrain level of detail: the coarsest grid whose height error
                                  // projects under this; 0 = full detail
@@ -54,6 +59,14 @@ void visit_fields(CameraParams& p, V& v) {
   v.field({"exposure_ms", 0, 1000, "ms", "exposure time for motion blur"}, p.exposure_ms);
   v.field({"k1", -1, 1, "", "radial distortion r^2 coefficient"}, p.k1);
   v.field({"k2", -1, 1, "", "radial distortion r^4 coefficient"}, p.k2);
+  v.field({"texture_fade_start_px", 0.1, 64, "px",
+           "texture cells smaller than this on screen start to fade to their mean"},
+          p.texture_fade_start_px);
+  v.field({"texture_fade_end_px", 0.05, 64, "px",
+           "texture cells smaller than this on screen are gone (below fade start)"},
+          p.texture_fade_end_px);
+  v.field({"psf_sigma_px", 0, 5, "px", "lens blur: Gaussian sigma before the sensor (0 = none)"},
+          p.psf_sigma_px);
   v.field({"lod_error_px", 0, 64, "px",
            "terrain level of detail: largest projected height error (0 = full detail)"},
           p.lod_error_px);

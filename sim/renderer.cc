@@ -120,17 +120,24 @@ void main() {
 })";
 
 // regolith and rock look: multi-scale value noise on the world position, pebbles, the baked sun
-// light, sky ambient, dust haze; the sky from the zenith colour to the dusty horizon
+// light, sky ambient, dust haze; the sky from the zenith colour to the dusty horizon.
+// Band-limited like a camera that integrates light over each pixel: every texture component is
+// faded to its mean where the pixel's footprint no longer resolves it (docs/camera.md), so the
+// far ground is smooth instead of shimmering from frame to frame.
 const char* kShadeFragment = R"(
 uniform sampler2D surface;
 uniform sampler2D light_map;
 uniform vec4 light_map_xy;  // world xy -> texture coordinates: scale xy, offset xy
+uniform float light_map_px; // its side in texels
 uniform mat3 ray_of_pixel;  // (u, v, 1) -> the world ray through pixel (u, v), camera z = 1
+uniform float pixel_rad;    // one pixel's angle (1 / fx)
 uniform vec3 eye;
+uniform vec3 sun_dir;
 uniform vec3 albedo[3];     // by material
 uniform vec3 zenith;
 uniform vec3 horizon;       // also the colour the haze fades to
 uniform float haze;
+uniform vec2 fade;          // a component fades out as its cells shrink from fade.x to fade.y px
 layout(location = 0) out vec4 colour;
 // 2-D value noise on the world position projected along a slant (so that the vertical faces of
 // rocks are textured too): four hashes per octave instead of a 3-D noise's eight
@@ -139,6 +146,28 @@ float hash(vec2 p) { p = fract(p * vec2(0.3183099, 0.3678794) + 0.1); p *= 17.0;
 float vnoise(vec2 x) {
   vec2 i = floor(x); vec2 f = fract(x); f = f * f * (3.0 - 2.0 * f);
   return mix(mix(hash(i), hash(i + vec2(1, 0)), f.x), mix(hash(i + vec2(0, 1)), hash(i + vec2(1, 1)), f.x), f.y);
+}
+// how much of a component with cells of `cell` (m) survives a footprint of w (m): 1 while a cell
+// spans fade.x pixels or more, 0 under fade.y
+float keep(float cell, float w) { return smoothstep(fade.y, fade.x, cell / w); }
+// One layer of pebbles: in some cells of side `cell` (a share `density`), a dome of radius
+// 0.12-0.24 cell, lit on its sunward side, dark on the other, with a shadow on the ground beyond
+// it. Returns the factor on the direct light; 1 where there is no pebble or it is not resolved.
+float pebbles(vec2 q, float cell, float density, float w, float salt) {
+  float k = keep(2.0 * 0.12 * cell, w);
+  if (k <= 0.0) return 1.0;
+  vec2 c = floor(q / cell) + salt;
+  if (hash(c) > density) return 1.0;
+  float r = 0.12 + 0.12 * hash(c + 5.3);
+  vec2 d = fract(q / cell) - (0.3 + 0.4 * vec2(hash(c + 11.1), hash(c + 23.7)));
+  float e = w / cell;  // the footprint in cell units: edges are smoothed over it
+  float rr = length(d);
+  float inside = smoothstep(r + 0.5 * e, r - 0.5 * e, rr);
+  vec3 n = vec3(d / r, sqrt(max(0.0, 1.0 - dot(d, d) / (r * r))));
+  float lit = max(dot(normalize(n), sun_dir), 0.0) / max(sun_dir.z, 0.05);
+  vec2 away = normalize(sun_dir.xy + 1e-6) * r * 0.7 * length(sun_dir.xy) / max(sun_dir.z, 0.05);
+  float shadow = smoothstep(r + 0.5 * e, r - 0.5 * e, length(d + away)) * (1.0 - inside);
+  return mix(1.0, mix(1.0 - 0.5 * shadow, lit, inside), k);
 }
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
@@ -151,15 +180,30 @@ void main() {
   }
   vec3 world_pos = eye + s.b * ray;
   int material = int(s.g + 0.5);
-  float light = material == 0
-      ? textureLod(light_map, world_pos.xy * light_map_xy.xy + light_map_xy.zw, 0.0).r : s.r;
   vec2 q = world_pos.xy + world_pos.z * vec2(0.61, 0.37);
-  // (not anti-aliased: fading the octaves that a pixel no longer resolves was tried, and it
-  // doubled the navigator's false alarms on open ground; see the README)
-  float t = 0.5 * vnoise(q * 2.0) + 0.3 * vnoise(q * 9.0) + 0.2 * vnoise(q * 37.0);
-  float pebble = smoothstep(0.78, 0.84, vnoise(q * 23.0 + 7.0));
-  vec3 a = albedo[material] * (0.65 + 0.7 * t) * (1.0 - 0.45 * pebble);
-  vec3 c = a * (0.25 * horizon / 200.0 + 1.1 * light) * 255.0;
+  // the pixel's footprint on the texture (m): the longer of its two screen steps, at most what a
+  // surface seen at 3 degrees would give (a step across an edge is not a footprint)
+  float along = s.b * length(ray) * pixel_rad;
+  float wa = length(dFdx(q)), wb = length(dFdy(q));
+  float w = min(sqrt(wa * wb), 20.0 * along);
+  w = max(w, along);
+  float light = material == 0
+      ? textureLod(light_map, world_pos.xy * light_map_xy.xy + light_map_xy.zw,
+                   max(0.0, log2(w * light_map_xy.x * light_map_px))).r
+      : s.r;
+  // octaves an octave apart from 50 cm down to 4 mm cells, each faded where the pixel does not
+  // resolve it: at every distance some texture lies at the scale of a few pixels
+  float t = 0.5, cell = 0.5, amp = 0.3;
+  for (int i = 0; i < 7; ++i) {
+    float k = keep(cell, w);
+    if (k > 0.0) t += amp * k * (vnoise(q / cell + float(i) * 7.3) - 0.5);
+    cell *= 0.5;
+    amp *= 0.82;
+  }
+  float direct = 1.0;
+  if (material == 0) direct = pebbles(q, 0.10, 0.08, w, 0.0) * pebbles(q, 0.04, 0.25, w, 17.0);
+  vec3 a = albedo[material] * (0.65 + 0.7 * t);
+  vec3 c = a * (0.25 * horizon / 200.0 + 1.1 * light * direct) * 255.0;
   float fog = 1.0 - exp(-haze * distance(world_pos, eye) / 100.0);
   colour = vec4(mix(c, horizon, fog) / 255.0, 1.0);
 })";
@@ -319,6 +363,7 @@ struct Renderer::Gl {
   cv::Mat rgba;                       // CV_8UC4, top row first (the view is drawn upside down)
   cv::Mat surface;                    // CV_32FC4 pass 1's surface (ground truth), top row first
   cv::Mat accum;                      // CV_32FC4 sub-frame colour sum (motion blur)
+  cv::Mat blurred_in, blurred;        // CV_32FC4 colour before and after the lens blur
   std::vector<float> normal_table;    // 65536 standard normal draws (sensor noise)
   std::vector<float> sigma_of_level;  // noise sigma (grey) by signal level 0..255
 };
@@ -767,6 +812,10 @@ void Renderer::bake_light(const World& world) {
   glBindTexture(GL_TEXTURE_2D, shadow_tex);
   glBindVertexArray(gl_->terrain.vao);
   for (const Tile& t : gl_->tiles) draw_range(t.levels.front());
+  // mip levels: the shading pass filters the light map over each pixel's footprint
+  glBindTexture(GL_TEXTURE_2D, gl_->light_map);
+  glGenerateMipmap(GL_TEXTURE_2D);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
   glFinish();
   glDeleteProgram(bake);
   glDeleteFramebuffers(1, &bake_fbo);
@@ -941,6 +990,11 @@ void Renderer::draw_scene(const View& view_pose) {
   }
   const Eigen::Vector4f& lm = gl_->light_map_xy;
   glUniform4f(sp("light_map_xy"), lm.x(), lm.y(), lm.z(), lm.w());
+  glUniform1f(sp("light_map_px"), static_cast<float>(p_.light_map_px));
+  glUniform1f(sp("pixel_rad"), static_cast<float>(1 / Kr_.fx));
+  glUniform3f(sp("sun_dir"), sun.x(), sun.y(), sun.z());
+  glUniform2f(sp("fade"), static_cast<float>(p_.texture_fade_start_px),
+              static_cast<float>(p_.texture_fade_end_px));
   Eigen::Matrix3f K_inv = Eigen::Matrix3f::Identity();  // pixel -> camera ray with z = 1
   K_inv(0, 0) = static_cast<float>(1 / Kr_.fx);
   K_inv(1, 1) = static_cast<float>(1 / Kr_.fy);
@@ -1028,6 +1082,13 @@ void Renderer::render(const View& open, const View& close, CameraImage& out, Out
   } else {
     out.depth_m.release();
     out.instances.release();
+  }
+  if (p_.psf_sigma_px > 0) {  // the lens: a Gaussian point-spread function, before the sensor
+    if (colour.depth() == CV_8U)
+      colour.convertTo(gl_->blurred_in, CV_32FC4), colour = gl_->blurred_in;
+    cv::GaussianBlur(colour, gl_->blurred, cv::Size(), p_.psf_sigma_px, p_.psf_sigma_px,
+                     cv::BORDER_REPLICATE);
+    colour = gl_->blurred;
   }
   if (!map_.empty()) {  // radial distortion: resample the wide pinhole render
     cv::Mat c2;

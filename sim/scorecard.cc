@@ -43,7 +43,8 @@ FlowStats::FlowStats(int height, int band_rows)
       by_band_(static_cast<size_t>((std::max(1, height) + band_rows_ - 1) / band_rows_)) {}
 
 void FlowStats::add(float y, float error_px) {
-  const int b = std::clamp(static_cast<int>(y) / band_rows_, 0, static_cast<int>(by_band_.size()) - 1);
+  const int b =
+      std::clamp(static_cast<int>(y) / band_rows_, 0, static_cast<int>(by_band_.size()) - 1);
   by_band_[static_cast<size_t>(b)].push_back(error_px);
 }
 
@@ -89,8 +90,15 @@ std::optional<cv::Point2f> true_flow_at(const FlowTruth& t, cv::Point2f p) {
   return cv::Point2f(v[0], v[1]);
 }
 
+cv::Mat near_sky(const cv::Mat& instances, int r) {
+  cv::Mat sky = instances == kSkyId, out;
+  cv::dilate(sky, out, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)));
+  return out;
+}
+
 void flow_errors(const std::vector<cv::Point2f>& from, const std::vector<cv::Point2f>& to,
-                 const FlowTruth& truth, double border_px, std::vector<float>& out) {
+                 const FlowTruth& truth, double border_px, std::vector<float>& out,
+                 const cv::Mat& apart) {
   out.assign(from.size(), std::numeric_limits<float>::quiet_NaN());
   const float b = static_cast<float>(border_px);
   const float xmax = static_cast<float>(truth.flow.cols - 1) - b;
@@ -100,6 +108,13 @@ void flow_errors(const std::vector<cv::Point2f>& from, const std::vector<cv::Poi
     if (!f) continue;
     const cv::Point2f end = from[i] + *f;
     if (end.x < b || end.y < b || end.x > xmax || end.y > ymax) continue;
+    if (!apart.empty() &&
+        apart.at<uint8_t>(
+            std::clamp(static_cast<int>(std::lround(from[i].y)), 0, apart.rows - 1),
+            std::clamp(static_cast<int>(std::lround(from[i].x)), 0, apart.cols - 1))) {
+      out[i] = std::numeric_limits<float>::infinity();
+      continue;
+    }
     out[i] = static_cast<float>(cv::norm(to[i] - end));
   }
 }
@@ -137,8 +152,8 @@ void Scorecard::judge_hazards(const FrameView& v) {
     in_path_.assign(rocks.size() + 1, 0);
     avoided_.assign(rocks.size() + 1, false);
   }
-  const bool avoiding =
-      v.decision.behaviour == nav::Behaviour::kAvoid || v.decision.behaviour == nav::Behaviour::kStop;
+  const bool avoiding = v.decision.behaviour == nav::Behaviour::kAvoid ||
+                        v.decision.behaviour == nav::Behaviour::kStop;
   const Eigen::Isometry3d X_BW = v.world.rover().X_WB.inverse();
   const double half_width = 0.5 * (rover_.gauge_m + rover_.track_width_m);
   double nearest = std::numeric_limits<double>::infinity();
@@ -157,8 +172,8 @@ void Scorecard::judge_hazards(const FrameView& v) {
       frame_.hazard_in_reach = r.id;
     }
     const size_t id = static_cast<size_t>(r.id);
-    const bool in_path = std::abs(p.y()) < half_width + radius && ahead > -rover_.length_m &&
-                         ahead <= reach_m_;
+    const bool in_path =
+        std::abs(p.y()) < half_width + radius && ahead > -rover_.length_m && ahead <= reach_m_;
     if (in_path) {
       ++in_path_[id];
       if (avoiding) avoided_[id] = true;
@@ -198,7 +213,8 @@ const FrameScore& Scorecard::add(const FrameView& v) {
       from.push_back(raw ? d.tracked_from[i] : d.flow[i].from);
       to.push_back(d.flow[i].to);
     }
-    flow_errors(from, to, truth, p_.border_px, f.errors);
+    const cv::Mat skyline = near_sky(prev_.instances, p_.horizon_px);
+    flow_errors(from, to, truth, p_.border_px, f.errors, skyline);
     std::vector<float> scored;
     std::vector<cv::Point2f> fresh = prev_fresh_;
     auto less = [](cv::Point2f a, cv::Point2f b) { return a.x < b.x || (a.x == b.x && a.y < b.y); };
@@ -206,6 +222,10 @@ const FrameScore& Scorecard::add(const FrameView& v) {
     for (size_t i = 0; i < f.errors.size(); ++i) {
       const float e = f.errors[i];
       if (std::isnan(e)) continue;
+      if (std::isinf(e)) {
+        ++f.skyline;
+        continue;
+      }
       scored.push_back(e);
       flow_.add(from[i].y, e);
       const bool wrong = e > p_.wrong_px;
@@ -218,6 +238,7 @@ const FrameScore& Scorecard::add(const FrameView& v) {
     f.scored = static_cast<int>(scored.size());
     f.median_error_px = quantile(scored, 0.5);
     fresh_ += f.fresh;
+    skyline_ += f.skyline;
     fresh_wrong_ += f.fresh_wrong;
 
     // the FOE of the translation
@@ -251,9 +272,13 @@ const FrameScore& Scorecard::add(const FrameView& v) {
         std::vector<float> err;
         cv::calcOpticalFlowPyrLK(prev_.gray, v.image.gray, ref_from_, ref_to_, status, err,
                                  cv::Size(21, 21), 3);
-        flow_errors(ref_from_, ref_to_, truth, p_.border_px, ref_errors_);
+        flow_errors(ref_from_, ref_to_, truth, p_.border_px, ref_errors_, skyline);
         for (size_t i = 0; i < ref_errors_.size(); ++i) {
           if (!status[i] || std::isnan(ref_errors_[i])) continue;
+          if (std::isinf(ref_errors_[i])) {
+            ++f.reference_skyline;
+            continue;
+          }
           camera_.add(ref_from_[i].y, ref_errors_[i]);
           ++f.reference_scored;
           f.reference_wrong += ref_errors_[i] > p_.wrong_px;
@@ -262,6 +287,7 @@ const FrameScore& Scorecard::add(const FrameView& v) {
     }
   }
 
+  camera_skyline_ += f.reference_skyline;
   // this frame is the next one's previous
   v.image.gray.copyTo(prev_.gray);
   v.image.depth_m.copyTo(prev_.depth_m);
@@ -269,8 +295,9 @@ const FrameScore& Scorecard::add(const FrameView& v) {
   prev_X_WC_ = v.X_WC;
   prev_t_ = v.row.t_s;
   const size_t n_new = static_cast<size_t>(std::max(0, d.new_corners));
-  prev_fresh_.assign(d.corners.end() - static_cast<std::ptrdiff_t>(std::min(n_new, d.corners.size())),
-                     d.corners.end());
+  prev_fresh_.assign(
+      d.corners.end() - static_cast<std::ptrdiff_t>(std::min(n_new, d.corners.size())),
+      d.corners.end());
   have_prev_ = true;
   return f;
 }
@@ -282,6 +309,8 @@ ScoreSummary Scorecard::summary(double distance_m) const {
   s.has_camera = p_.camera_reference;
   s.camera = camera_.overall(p_.close_px, p_.wrong_px);
   s.camera_bands = camera_.bands(p_.close_px, p_.wrong_px);
+  s.skyline = skyline_;
+  s.camera_skyline = camera_skyline_;
   s.fresh = fresh_;
   s.fresh_wrong = fresh_wrong_;
   std::vector<double> foe = foe_errors_, ttc = ttc_errors_;

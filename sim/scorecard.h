@@ -28,6 +28,9 @@ struct ScoreParams {
   double border_px = 10.0;    // vectors whose true end point lies closer than this to the image
                               // edge are not scored: tracks that leave the image are a
                               // tracker's border effect, not the camera's or the method's
+  int horizon_px = 10;        // vectors starting this close to the sky (an LK window's half side)
+                              // are scored apart: the pattern in their window is the skyline,
+                              // which slides over the ground and has no true flow of its own
   double close_px = 1.0;      // the finer error threshold
   double wrong_px = 3.0;      // a vector this far from the true flow is wrong (red in the overlay)
   double reach_factor = 1.5;  // a trigger is true when a hazard rock in view lies within this
@@ -62,8 +65,13 @@ std::optional<cv::Point2f> true_flow_at(const FlowTruth& truth, cv::Point2f p);
 
 // Error (px) of each vector (from, to) against the true flow; NaN where it is not scored: no
 // truth at its start, or the true end point within border_px of the image edge.
+// `apart` (CV_8U, optional): vectors starting where it is non-zero get +inf (scored apart).
 void flow_errors(const std::vector<cv::Point2f>& from, const std::vector<cv::Point2f>& to,
-                 const FlowTruth& truth, double border_px, std::vector<float>& out);
+                 const FlowTruth& truth, double border_px, std::vector<float>& out,
+                 const cv::Mat& apart = {});
+
+// Pixels within r (Chebyshev) of the sky in an instance image: CV_8U, 255 there.
+cv::Mat near_sky(const cv::Mat& instances, int r);
 
 // Distance (px) between an estimated and the true FOE.
 double foe_error_px(cv::Point2f estimate, const Eigen::Vector2d& truth);
@@ -74,17 +82,19 @@ double cluster_ttc_error(double estimate_s, const std::vector<cv::Point2f>& memb
                          const cv::Mat& ttc_truth);
 
 struct FrameScore {
-  std::vector<float> errors;  // per decision.flow vector, NaN where not scored
+  std::vector<float> errors;  // per decision.flow vector, NaN where not scored, +inf at the
+                              // skyline (scored apart)
   int scored = 0, wrong = 0;
   double median_error_px = 0;
   int fresh = 0, fresh_wrong = 0;  // vectors from corners detected in the previous frame
   std::optional<double> foe_error_px;
   std::vector<double> cluster_ttc_error;  // per cluster, NaN where not scored
-  bool trigger = false;        // a cluster triggered avoidance this frame
-  bool trigger_true = false;   // ... and a hazard rock was in view within reach
-  bool alarm = false;          // this frame starts an avoidance manoeuvre
-  int hazard_in_reach = 0;     // id of the nearest hazard rock in view within reach (0: none)
+  bool trigger = false;                   // a cluster triggered avoidance this frame
+  bool trigger_true = false;              // ... and a hazard rock was in view within reach
+  bool alarm = false;                     // this frame starts an avoidance manoeuvre
+  int hazard_in_reach = 0;  // id of the nearest hazard rock in view within reach (0: none)
   int reference_scored = 0, reference_wrong = 0;  // stock OpenCV LK on the same frames
+  int skyline = 0, reference_skyline = 0;         // vectors scored apart at the skyline
 };
 
 struct ScoreSummary {
@@ -93,6 +103,7 @@ struct ScoreSummary {
   FlowStats::Band camera;  // stock OpenCV LK (camera_reference)
   std::vector<FlowStats::Band> camera_bands;
   bool has_camera = false;
+  int skyline = 0, camera_skyline = 0;  // vectors left out of the flow statistics at the skyline
   int fresh = 0, fresh_wrong = 0;
   int foe_frames = 0;
   double foe_median_px = 0, foe_p90_px = 0;
@@ -131,9 +142,9 @@ class Scorecard {
   FlowStats flow_, camera_;
   std::vector<double> foe_errors_, ttc_errors_;
   int fresh_ = 0, fresh_wrong_ = 0, triggers_ = 0, false_triggers_ = 0, alarms_ = 0,
-      false_alarms_ = 0, missed_ = 0;
-  std::vector<int> in_path_;       // per rock id: frames it has been in the path within reach
-  std::vector<bool> avoided_;      // per rock id: an avoidance frame while it was there
+      false_alarms_ = 0, missed_ = 0, skyline_ = 0, camera_skyline_ = 0;
+  std::vector<int> in_path_;   // per rock id: frames it has been in the path within reach
+  std::vector<bool> avoided_;  // per rock id: an avoidance frame while it was there
   std::vector<cv::Point2f> ref_from_, ref_to_;
   std::vector<float> ref_errors_;
 };

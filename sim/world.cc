@@ -16,6 +16,8 @@ void check(const WorldScenario& s) {
   if (r.d_min_m >= r.d_max_m) fail("world.rocks.d_min_m must be smaller than world.rocks.d_max_m");
   if (r.height_ratio_min > r.height_ratio_max)
     fail("world.rocks.height_ratio_min must not exceed world.rocks.height_ratio_max");
+  if (s.camera.texture_fade_end_px >= s.camera.texture_fade_start_px)
+    fail("camera.texture_fade_end_px must be smaller than camera.texture_fade_start_px");
   const CraterParams& c = s.world.terrain.craters;
   if (c.density_per_m2 > 0 && c.d_min_m >= c.d_max_m)
     fail("world.terrain.craters.d_min_m must be smaller than d_max_m");

@@ -27,7 +27,8 @@ roverloop_test(nav_stages_test SOURCES nav/corner_detector_test.cc nav/clusterer
 roverloop_test(navigator_test SOURCES nav/navigator_test.cc LIBS roverloop::io)
 roverloop_test(sim_test SOURCES sim/world_test.cc sim/rock_field_test.cc sim/scenario_file_test.cc
                LIBS roverloop::sim)
-roverloop_test(renderer_test SOURCES sim/renderer_test.cc LIBS roverloop::sim)
+roverloop_test(renderer_test SOURCES sim/renderer_test.cc sim/camera_band_limit_test.cc
+               sim/scorecard_test.cc LIBS roverloop::sim)
 roverloop_test(episode_test SOURCES sim/episode_test.cc LIBS roverloop::sim LABEL scenario)
 roverloop_test(replay_cli_test SOURCES tools/replay_cli_test.cc LIBS roverloop::io LABEL cli)
 roverloop_test(world_cli_test SOURCES tools/world_cli_test.cc LIBS roverloop::sim LABEL cli)

@@ -62,9 +62,9 @@ namespace {
 double r4(double v) { return std::round(v * 1e4) / 1e4; }
 
 nlohmann::json band_json(const sim::FlowStats::Band& b) {
-  return {{"rows", {b.row0, b.row1}},       {"vectors", b.vectors},
-          {"median_px", r4(b.median_px)},   {"p90_px", r4(b.p90_px)},
-          {"over_1px", r4(b.over_close)},   {"over_3px", r4(b.over_wrong)}};
+  return {{"rows", {b.row0, b.row1}},     {"vectors", b.vectors},
+          {"median_px", r4(b.median_px)}, {"p90_px", r4(b.p90_px)},
+          {"over_1px", r4(b.over_close)}, {"over_3px", r4(b.over_wrong)}};
 }
 
 nlohmann::json flow_json(const sim::FlowStats::Band& all,
@@ -81,9 +81,13 @@ nlohmann::json flow_json(const sim::FlowStats::Band& all,
 nlohmann::json score_json(const sim::ScoreSummary& s) {
   nlohmann::json j;
   j["flow"] = flow_json(s.flow, s.flow_bands);
+  j["flow"]["skyline_vectors"] = s.skyline;
   j["fresh_corners"] = {{"tracked", s.fresh},
                         {"wrong_share", s.fresh ? r4(double(s.fresh_wrong) / s.fresh) : 0.0}};
-  if (s.has_camera) j["camera_reference"] = flow_json(s.camera, s.camera_bands);
+  if (s.has_camera) {
+    j["camera_reference"] = flow_json(s.camera, s.camera_bands);
+    j["camera_reference"]["skyline_vectors"] = s.camera_skyline;
+  }
   j["foe"] = {{"frames", s.foe_frames},
               {"median_error_px", r4(s.foe_median_px)},
               {"p90_error_px", r4(s.foe_p90_px)}};
@@ -99,32 +103,36 @@ nlohmann::json score_json(const sim::ScoreSummary& s) {
 
 nlohmann::json frame_score_json(const sim::FrameScore& f) {
   nlohmann::json errors = nlohmann::json::array();
-  for (float e : f.errors) errors.push_back(std::isnan(e) ? nlohmann::json() : nlohmann::json(r4(e)));
+  for (float e : f.errors)  // null: not scored; "skyline": scored apart
+    errors.push_back(std::isnan(e)   ? nlohmann::json()
+                     : std::isinf(e) ? nlohmann::json("skyline")
+                                     : nlohmann::json(r4(e)));
   nlohmann::json ttc = nlohmann::json::array();
   for (double e : f.cluster_ttc_error)
     ttc.push_back(std::isnan(e) ? nlohmann::json() : nlohmann::json(r4(e)));
-  nlohmann::json j = {{"flow_error_px", std::move(errors)},
-                      {"scored", f.scored},
-                      {"wrong", f.wrong},
-                      {"median_error_px", r4(f.median_error_px)},
-                      {"foe_error_px", f.foe_error_px ? nlohmann::json(r4(*f.foe_error_px))
-                                                      : nlohmann::json()},
-                      {"cluster_ttc_rel_error", std::move(ttc)},
-                      {"trigger", f.trigger},
-                      {"trigger_true", f.trigger_true},
-                      {"alarm", f.alarm},
-                      {"hazard_in_reach", f.hazard_in_reach}};
-  if (f.reference_scored) j["camera_reference"] = {{"scored", f.reference_scored},
-                                                   {"wrong", f.reference_wrong}};
+  nlohmann::json j = {
+      {"flow_error_px", std::move(errors)},
+      {"scored", f.scored},
+      {"wrong", f.wrong},
+      {"skyline", f.skyline},
+      {"median_error_px", r4(f.median_error_px)},
+      {"foe_error_px", f.foe_error_px ? nlohmann::json(r4(*f.foe_error_px)) : nlohmann::json()},
+      {"cluster_ttc_rel_error", std::move(ttc)},
+      {"trigger", f.trigger},
+      {"trigger_true", f.trigger_true},
+      {"alarm", f.alarm},
+      {"hazard_in_reach", f.hazard_in_reach}};
+  if (f.reference_scored)
+    j["camera_reference"] = {{"scored", f.reference_scored}, {"wrong", f.reference_wrong}};
   return j;
 }
 
 void print_score(const nlohmann::json& s) {
   auto flow_line = [](const char* who, const nlohmann::json& f) {
-    std::printf("%s: %zu vectors, median error %.2f px, p90 %.2f px, %.1f %% > 1 px, %.1f %% > 3 px\n",
-                who, f["vectors"].get<size_t>(), f["median_px"].get<double>(),
-                f["p90_px"].get<double>(), 100 * f["over_1px"].get<double>(),
-                100 * f["over_3px"].get<double>());
+    std::printf(
+        "%s: %zu vectors, median error %.2f px, p90 %.2f px, %.1f %% > 1 px, %.1f %% > 3 px\n", who,
+        f["vectors"].get<size_t>(), f["median_px"].get<double>(), f["p90_px"].get<double>(),
+        100 * f["over_1px"].get<double>(), 100 * f["over_3px"].get<double>());
   };
   flow_line("score: navigator's flow", s["flow"]);
   if (s.contains("camera_reference")) flow_line("score: stock LK (camera)", s["camera_reference"]);

@@ -46,7 +46,7 @@ void mark_score(const nav::Decision& d, const sim::FrameScore& f, const sim::Sco
                 int image_width, cv::Mat& overlay) {
   const float s = static_cast<float>(overlay.cols) / static_cast<float>(image_width);
   for (size_t i = 0; i < f.errors.size() && i < d.flow.size(); ++i)
-    if (f.errors[i] > p.wrong_px)
+    if (std::isfinite(f.errors[i]) && f.errors[i] > p.wrong_px)
       cv::circle(overlay, d.flow[i].to * s, 5, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
   if (f.trigger)
     cv::putText(overlay, f.trigger_true ? "true trigger" : "FALSE TRIGGER", {8, 40},
@@ -132,9 +132,9 @@ int run_run(const RunOptions& o) {
   };
   sim::EpisodeResult res;
   try {
-    res = sim::run_episode(sc, observer, progress,
-                           o.score ? sim::Renderer::Outputs::kGroundTruth
-                                   : sim::Renderer::Outputs::kColour);
+    res = sim::run_episode(
+        sc, observer, progress,
+        o.score ? sim::Renderer::Outputs::kGroundTruth : sim::Renderer::Outputs::kColour);
   } catch (const std::invalid_argument& e) {  // bad parameters found while building the world
     throw InputError(o.scenario + ": " + e.what());
   } catch (const std::runtime_error& e) {  // no OSMesa, unreadable asset

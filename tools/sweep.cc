@@ -105,8 +105,8 @@ SweepSpec load_sweep(const std::string& path) {
     throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (!root.IsMap()) throw InputError(path + ": a sweep file is a YAML mapping");
-  const std::set<std::string> known = {"name", "scenarios", "grid",      "zip",
-                                       "seeds", "set",      "timeout_s", "score"};
+  const std::set<std::string> known = {"name",  "scenarios", "grid",      "zip",
+                                       "seeds", "set",       "timeout_s", "score"};
   for (const auto& kv : root)
     if (!known.count(kv.first.Scalar()))
       throw InputError(sim::where(path, kv.first) + ": unknown key '" + kv.first.Scalar() +
@@ -269,8 +269,7 @@ std::string summary_csv(const SweepSpec& spec, const std::vector<nlohmann::json>
       << (x.collision ? fmt(x.distance / x.collision, 3) : "") << ','
       << (x.speed_n ? fmt(x.speed / x.speed_n, 1) : "") << ','
       << (x.speed_n ? fmt(x.path_ratio / x.speed_n, 3) : "") << ','
-      << (x.scored && x.scored_distance > 0 ? fmt(10 * x.false_alarms / x.scored_distance, 3)
-                                            : "")
+      << (x.scored && x.scored_distance > 0 ? fmt(10 * x.false_alarms / x.scored_distance, 3) : "")
       << ',' << (x.scored ? fmt(static_cast<double>(x.missed) / x.scored, 3) : "") << ','
       << (x.scored ? fmt(x.flow_over_3px / x.scored, 4) : "") << '\n';
   }
