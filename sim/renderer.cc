@@ -363,7 +363,7 @@ struct Renderer::Gl {
   cv::Mat rgba;                       // CV_8UC4, top row first (the view is drawn upside down)
   cv::Mat surface;                    // CV_32FC4 pass 1's surface (ground truth), top row first
   cv::Mat accum;                      // CV_32FC4 sub-frame colour sum (motion blur)
-  cv::Mat blurred_in, blurred;        // CV_32FC4 colour before and after the lens blur
+  cv::Mat blurred;                    // colour after the lens blur
   std::vector<float> normal_table;    // 65536 standard normal draws (sensor noise)
   std::vector<float> sigma_of_level;  // noise sigma (grey) by signal level 0..255
 };
@@ -1084,8 +1084,6 @@ void Renderer::render(const View& open, const View& close, CameraImage& out, Out
     out.instances.release();
   }
   if (p_.psf_sigma_px > 0) {  // the lens: a Gaussian point-spread function, before the sensor
-    if (colour.depth() == CV_8U)
-      colour.convertTo(gl_->blurred_in, CV_32FC4), colour = gl_->blurred_in;
     cv::GaussianBlur(colour, gl_->blurred, cv::Size(), p_.psf_sigma_px, p_.psf_sigma_px,
                      cv::BORDER_REPLICATE);
     colour = gl_->blurred;
