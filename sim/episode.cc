@@ -41,6 +41,20 @@ void check(const Scenario& s, bool episode) {
                                   "].t_s must be later than the command before it");
   if (k == "stop" && s.nav.avoid.stop_ttc_s <= 0)
     throw std::invalid_argument("goal.kind = stop needs nav.avoid.stop_ttc_s > 0");
+  const bool rates = has_rate_bounds(s.expect);
+  if (rates && s.expect.seeds.empty())
+    throw std::invalid_argument("expect: rate bounds need expect.seeds (A..B)");
+  if (!s.expect.seeds.empty() && !rates)
+    throw std::invalid_argument(
+        "expect.seeds needs a rate bound: success_rate, collision_rate or false_alarms_per_10m "
+        "{min: ..., max: ...}");
+  if (rates && !s.expect.outcome.empty())
+    throw std::invalid_argument(
+        "expect: give either outcome (one seed) or rate bounds over seeds, not both");
+  expected_seeds(s.expect);
+  for (const RateBound* b : {&s.expect.success_rate, &s.expect.collision_rate})
+    if (b->min > 1 || b->max > 1)
+      throw std::invalid_argument("expect: success_rate and collision_rate bounds lie in 0 .. 1");
   for (const std::string& o : expected_outcomes(s.expect)) {
     bool known = false;
     for (const char* name : kOutcomes) known |= o == name;
@@ -56,6 +70,34 @@ std::vector<std::string> expected_outcomes(const ExpectParams& e) {
   std::stringstream alts(e.outcome);
   for (std::string o; std::getline(alts, o, '|');) v.push_back(o);
   return v;
+}
+
+std::vector<int> expected_seeds(const ExpectParams& e) {
+  std::vector<int> v;
+  if (e.seeds.empty()) return v;
+  const size_t dots = e.seeds.find("..");
+  long lo = -1, hi = -1;
+  try {
+    size_t ua = 0, ub = 0;
+    const std::string a = e.seeds.substr(0, dots), b = e.seeds.substr(dots + 2);
+    lo = std::stol(a, &ua);
+    hi = std::stol(b, &ub);
+    if (dots == std::string::npos || ua != a.size() || ub != b.size()) lo = -1;
+  } catch (const std::exception&) {
+    lo = -1;
+  }
+  if (lo < 0 || hi < lo || hi > 2147483647 || hi - lo >= 100000)
+    throw std::invalid_argument("expect.seeds = '" + e.seeds +
+                                "' is not a seed range: write A..B with 0 <= A <= B (at most "
+                                "100000 seeds)");
+  for (long i = lo; i <= hi; ++i) v.push_back(static_cast<int>(i));
+  return v;
+}
+
+bool has_rate_bounds(const ExpectParams& e) {
+  for (const RateBound* b : {&e.success_rate, &e.collision_rate, &e.false_alarms_per_10m})
+    if (b->min >= 0 || b->max >= 0) return true;
+  return false;
 }
 
 bool outcome_expected(const ExpectParams& e, const std::string& outcome) {

@@ -95,13 +95,38 @@ void visit_fields(DriveParams& p, V& v) {
   v.list("script", p.script);
 }
 
+// A bound on a rate measured over seeds; -1 = no bound on that side.
+struct RateBound {
+  double min = -1;
+  double max = -1;
+};
+template <class V>
+void visit_fields(RateBound& p, V& v) {
+  v.field({"min", -1, 1e6, "", "fail when significantly under this (-1 = none)"}, p.min);
+  v.field({"max", -1, 1e6, "", "fail when significantly over this (-1 = none)"}, p.max);
+}
+
+// What `regress` expects of a scenario: either one episode's outcome (the scenario's seed), or
+// rates over the episodes of a seed range, each tested one-sided at `level`
+// (docs/regression.md).
 struct ExpectParams {
-  std::string outcome;  // expected outcome for `regress`; alternatives with '|', e.g.
-                        // "success|collision"; empty = no expectation
+  std::string outcome;             // expected outcome for `regress`; alternatives with '|', e.g.
+                                   // "success|collision"; empty = no expectation
+  std::string seeds;               // "A..B": the rate expectations run every seed of the range
+  RateBound success_rate;          // share of episodes that succeed
+  RateBound collision_rate;        // share of episodes that end in a collision
+  RateBound false_alarms_per_10m;  // avoidance manoeuvres without a hazard, per 10 m driven
+                                   // (the episodes run with the perception scorecard)
+  double level = 0.05;             // one-sided significance level of each rate test
 };
 template <class V>
 void visit_fields(ExpectParams& p, V& v) {
   v.field({"outcome", 0, 0, "", "expected outcome(s), '|'-separated"}, p.outcome);
+  v.field({"seeds", 0, 0, "", "A..B: expect rates over these seeds"}, p.seeds);
+  v.group("success_rate", p.success_rate);
+  v.group("collision_rate", p.collision_rate);
+  v.group("false_alarms_per_10m", p.false_alarms_per_10m);
+  v.field({"level", 0.0001, 0.5, "", "one-sided significance level of the rate tests"}, p.level);
 }
 
 struct Scenario : WorldScenario {
@@ -127,6 +152,11 @@ void visit_fields(Scenario& p, V& v) {
 std::vector<std::string> expected_outcomes(const ExpectParams& e);
 // Whether `outcome` is one of the expected ones.
 bool outcome_expected(const ExpectParams& e, const std::string& outcome);
+// The seeds of a rate expectation (empty when there is none). Throws std::invalid_argument for
+// a range that is not A..B with 0 <= A <= B.
+std::vector<int> expected_seeds(const ExpectParams& e);
+// Whether any rate bound is set.
+bool has_rate_bounds(const ExpectParams& e);
 
 // The outcomes an episode can end with.
 inline constexpr const char* kOutcomes[] = {"success", "collision",   "timeout",       "stuck",

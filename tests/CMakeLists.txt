@@ -25,6 +25,8 @@ endfunction()
 roverloop_test(nav_stages_test SOURCES nav/corner_detector_test.cc nav/clusterer_test.cc
                nav/pyramid_lk_test.cc nav/foe_test.cc LIBS roverloop::io)
 roverloop_test(navigator_test SOURCES nav/navigator_test.cc LIBS roverloop::io)
+roverloop_test(stats_test SOURCES tools/stats_test.cc ${PROJECT_SOURCE_DIR}/tools/stats.cc
+               LIBS roverloop::io)
 roverloop_test(sim_test SOURCES sim/world_test.cc sim/rock_field_test.cc sim/scenario_file_test.cc
                LIBS roverloop::sim)
 roverloop_test(renderer_test SOURCES sim/renderer_test.cc sim/camera_band_limit_test.cc
@@ -38,6 +40,7 @@ roverloop_test(record_cli_test SOURCES tools/record_cli_test.cc
                LIBS roverloop::io opencv_video Eigen3::Eigen LABEL cli)
 add_dependencies(record_cli_test roverloop)
 roverloop_test(sweep_test SOURCES tools/sweep_test.cc ${PROJECT_SOURCE_DIR}/tools/sweep.cc
+               ${PROJECT_SOURCE_DIR}/tools/stats.cc
                ${PROJECT_SOURCE_DIR}/tools/scenario_io.cc LIBS roverloop::sim roverloop::io
                LABEL scenario)
 add_dependencies(sweep_test roverloop)

@@ -1,20 +1,23 @@
 // `roverloop regress [DIR]`: the regression suite. Runs every scenario of DIR that has an
-// `expect:` (each as its own `roverloop run` process, in parallel), prints a table, writes JSON
-// and optionally JUnit XML, and exits 1 when any outcome differs from its expectation.
+// `expect:` — one episode for an expected outcome, every seed of the range for rate
+// expectations — each episode as its own `roverloop run` process, in parallel. A rate fails only
+// when it is significantly worse than its bound (a one-sided test at expect.level). Prints a
+// table, writes regress.json and optionally JUnit XML, and exits 1 when a scenario fails.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
 #include "tools/commands.h"
 #include "tools/episode_io.h"
+#include "tools/episode_runner.h"
 #include "tools/input_error.h"
 #include "tools/scenario_io.h"
-#include "tools/subprocess.h"
+#include "tools/stats.h"
 
 namespace roverloop {
 namespace fs = std::filesystem;
@@ -26,15 +29,27 @@ struct RegressOptions {
   std::string out = "runs/regress";
   std::string junit;
   int jobs = 0;
+  int seeds = 0;  // > 0: at most this many seeds per rate expectation
   double timeout_s = 900;
+  std::vector<std::string> set;
+};
+
+// One test of a rate against a bound.
+struct RateTest {
+  std::string what;  // e.g. "success_rate >= 0.6"
+  double measured = 0, p_value = 1;
+  bool pass = true;
 };
 
 struct Case {
-  std::string file, name, expect;
-  // filled when it ran
-  std::string outcome, cause, error;
-  double wall_s = 0, sim_s = 0;
-  nlohmann::json summary;
+  std::string file, name;
+  sim::ExpectParams expect;
+  std::vector<int> seeds;                // empty: one episode at the scenario's seed
+  std::vector<nlohmann::json> episodes;  // per seed: seed, outcome, cause, metrics (, score)
+  std::vector<RateTest> tests;
+  std::string error;  // an episode that did not finish (crash, hang, error)
+  int successes = 0, collisions = 0, false_alarms = 0;
+  double distance_m = 0, wall_s = 0;
   bool pass = false;
 };
 
@@ -61,8 +76,102 @@ std::string xml_escape(const std::string& s) {
   return o;
 }
 
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+// The rate tests of a case whose episodes have all finished.
+void judge(Case& c) {
+  const sim::ExpectParams& e = c.expect;
+  const int n = static_cast<int>(c.episodes.size());
+  auto share = [&](const char* name, int k, const sim::RateBound& b) {
+    if (b.min >= 0) {
+      const double p = p_below_min(k, n, b.min);
+      c.tests.push_back(
+          {std::string(name) + " >= " + fmt("%g", b.min), double(k) / n, p, p >= e.level});
+    }
+    if (b.max >= 0) {
+      const double p = p_above_max(k, n, b.max);
+      c.tests.push_back(
+          {std::string(name) + " <= " + fmt("%g", b.max), double(k) / n, p, p >= e.level});
+    }
+  };
+  share("success_rate", c.successes, e.success_rate);
+  share("collision_rate", c.collisions, e.collision_rate);
+  const sim::RateBound& fa = e.false_alarms_per_10m;
+  const double exposure = c.distance_m / 10.0;
+  const double rate = exposure > 0 ? c.false_alarms / exposure : 0.0;
+  if (fa.max >= 0) {
+    const double p = p_count_above_max(c.false_alarms, exposure, fa.max);
+    c.tests.push_back({"false_alarms_per_10m <= " + fmt("%g", fa.max), rate, p, p >= e.level});
+  }
+  if (fa.min >= 0) {
+    const double p = poisson_cdf(c.false_alarms, fa.min * exposure);
+    c.tests.push_back({"false_alarms_per_10m >= " + fmt("%g", fa.min), rate, p, p >= e.level});
+  }
+  c.pass = c.error.empty() &&
+           std::all_of(c.tests.begin(), c.tests.end(), [](const RateTest& t) { return t.pass; });
+}
+
+std::string expectation_text(const Case& c) {
+  if (c.seeds.empty()) return c.expect.outcome;
+  std::string s;
+  for (const RateTest& t : c.tests) s += (s.empty() ? "" : ", ") + t.what;
+  return s + " (seeds " + c.expect.seeds + ")";
+}
+
+std::string measured_text(const Case& c) {
+  if (!c.error.empty()) return "error: " + c.error;
+  if (c.seeds.empty())
+    return c.episodes.empty() ? "" : c.episodes.front()["outcome"].get<std::string>();
+  std::string s;
+  const int n = static_cast<int>(c.episodes.size());
+  for (const RateTest& t : c.tests) {
+    std::string m;
+    if (t.what.rfind("false_alarms", 0) == 0) {
+      m = fmt("%.2f", t.measured) + " (" + std::to_string(c.false_alarms) + " in " +
+          fmt("%.0f m", c.distance_m) + ")";
+    } else {
+      const int k = static_cast<int>(std::lround(t.measured * n));
+      const Wilson w = wilson_interval(k, n);
+      m = std::to_string(k) + "/" + std::to_string(n) + " = " + fmt("%.2f", t.measured) + " [" +
+          fmt("%.2f", w.low) + ", " + fmt("%.2f", w.high) + "]";
+    }
+    s += (s.empty() ? "" : "; ") + m + " p " + fmt("%.3f", t.p_value);
+  }
+  return s;
+}
+
+void write_junit(const std::string& path, const std::vector<Case>& cases, int failed,
+                 double total_wall) {
+  std::ofstream x(path);
+  if (!x) throw InputError(path + ": cannot write the JUnit file");
+  x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+    << "<testsuites><testsuite name=\"roverloop.regress\" tests=\"" << cases.size()
+    << "\" failures=\"" << failed << "\" time=\"" << total_wall << "\">\n";
+  for (const Case& c : cases) {
+    x << "  <testcase classname=\"roverloop.regress\" name=\"" << xml_escape(c.name) << "\" time=\""
+      << c.wall_s << "\">";
+    if (!c.pass)
+      x << "<failure message=\""
+        << xml_escape("expected " + expectation_text(c) + ", measured " + measured_text(c))
+        << "\"/>";
+    x << "<system-out>";
+    for (const auto& ep : c.episodes)
+      x << xml_escape("seed " + std::to_string(ep["seed"].get<int>()) + ": " +
+                      ep["outcome"].get<std::string>() + " - " + ep["cause"].get<std::string>())
+        << "\n";
+    x << "</system-out></testcase>\n";
+  }
+  x << "</testsuite></testsuites>\n";
+  if (!x) throw InputError(path + ": writing the JUnit file failed");
+}
+
 int run_regress(const RegressOptions& o) {
   if (!fs::is_directory(o.dir)) throw InputError(o.dir + ": not a folder of scenario files");
+  if (o.seeds < 0) throw InputError("--seeds must be 1 or more (0: each scenario's own range)");
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(o.dir))
     if (e.path().extension() == ".yaml") files.push_back(e.path());
@@ -70,105 +179,116 @@ int run_regress(const RegressOptions& o) {
   // every file is loaded first: a broken scenario stops the suite before anything runs
   std::vector<Case> cases;
   for (const fs::path& f : files) {
-    const sim::Scenario s = load_scenario(f.string(), {}, true);
-    if (s.expect.outcome.empty()) continue;
+    const sim::Scenario s = load_scenario(f.string(), o.set, true);
+    if (s.expect.outcome.empty() && s.expect.seeds.empty()) continue;
     Case c;
     c.file = f.string();
     c.name = s.name.empty() ? f.stem().string() : s.name;
-    c.expect = s.expect.outcome;
+    c.expect = s.expect;
+    c.seeds = sim::expected_seeds(s.expect);
+    if (o.seeds > 0 && static_cast<int>(c.seeds.size()) > o.seeds) c.seeds.resize(o.seeds);
     cases.push_back(c);
   }
-  if (cases.empty()) throw InputError(o.dir + ": no scenario with an expect: outcome");
+  if (cases.empty()) throw InputError(o.dir + ": no scenario with an expect:");
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec) throw InputError(o.out + ": cannot create the output folder");
 
-  const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
-  // one episode per core: llvmpipe renders fastest on the calling thread (README, benchmarks);
-  // a value the user set is kept
-  setenv("LP_NUM_THREADS", "0", 0);
+  const int jobs = episode_parallelism(o.jobs);
   std::vector<Job> list;
-  for (const Case& c : cases) {
-    const fs::path dir = fs::path(o.out) / c.name;
-    fs::create_directories(dir, ec);
-    list.push_back({{self_path(), "run", c.file, "--no-video", "-q", "--out", dir.string()},
-                    (dir / "stdout.txt").string(),
-                    (dir / "stderr.txt").string(),
-                    o.timeout_s});
+  std::vector<EpisodeSpec> specs;
+  std::vector<std::pair<size_t, int>> owner;  // per job: case index, seed (-1: the scenario's)
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    const bool score =
+        c.expect.false_alarms_per_10m.min >= 0 || c.expect.false_alarms_per_10m.max >= 0;
+    const std::vector<int> seeds = c.seeds.empty() ? std::vector<int>{-1} : c.seeds;
+    for (int seed : seeds) {
+      EpisodeSpec e;
+      e.scenario = c.file;
+      e.set = o.set;
+      if (seed >= 0) e.set.push_back("seed=" + std::to_string(seed));
+      e.dir = fs::path(o.out) / c.name;
+      if (seed >= 0) e.dir /= "seed-" + std::to_string(seed);
+      e.score = score;
+      e.timeout_s = o.timeout_s;
+      list.push_back(episode_job(e));
+      specs.push_back(e);
+      owner.push_back({i, seed});
+    }
   }
-  std::printf("regress: %zu scenarios from %s, %d at a time (LP_NUM_THREADS=%s)\n", cases.size(),
-              o.dir.c_str(), jobs,
+  std::printf("regress: %zu scenarios, %zu episodes from %s, %d at a time (LP_NUM_THREADS=%s)\n",
+              cases.size(), list.size(), o.dir.c_str(), jobs,
               std::getenv("LP_NUM_THREADS") ? std::getenv("LP_NUM_THREADS") : "unset");
   size_t finished = 0;
-  run_jobs(list, jobs, [&](size_t i, const ProcessResult& r) {
-    Case& c = cases[i];
-    c.wall_s = r.wall_s;
-    const fs::path summary = fs::path(o.out) / c.name / "summary.json";
-    if (r.timed_out) {
-      c.error = "timed out after " + std::to_string(o.timeout_s) + " s";
-    } else if (r.signal) {
-      c.error = "killed by signal " + std::to_string(r.signal);
-    } else if (r.exit_code != 0) {
-      c.error = "exit code " + std::to_string(r.exit_code) + " (see " + list[i].stderr_path + ")";
-    } else {
-      std::ifstream in(summary);
-      try {
-        c.summary = nlohmann::json::parse(in);
-        c.outcome = c.summary.at("outcome");
-        c.cause = c.summary.at("cause");
-        c.sim_s = c.summary.at("end_time_s");
-      } catch (const std::exception& e) {
-        c.error = summary.string() + ": unreadable (" + e.what() + ")";
-      }
-    }
-    c.pass = c.error.empty() && sim::outcome_expected(sim::ExpectParams{c.expect}, c.outcome);
+  run_jobs(list, jobs, [&](size_t j, const ProcessResult& r) {
+    Case& c = cases[owner[j].first];
+    nlohmann::json rec = episode_record(specs[j], r);
+    rec["seed"] = owner[j].second;
+    c.wall_s += r.wall_s;
+    const std::string outcome = rec["outcome"];
+    const bool ran = rec.contains("metrics");
+    if (!ran)
+      c.error = (owner[j].second >= 0 ? "seed " + std::to_string(owner[j].second) + ": " : "") +
+                outcome + " (" + rec["cause"].get<std::string>() + "; see " + list[j].stderr_path +
+                ")";
+    c.successes += outcome == "success";
+    c.collisions += outcome == "collision";
+    if (ran) c.distance_m += rec["metrics"]["distance_m"].get<double>();
+    if (rec.contains("score")) c.false_alarms += rec["score"]["false_alarms"].get<int>();
+    c.episodes.push_back(rec);
     ++finished;
-    std::fprintf(stderr, "  [%zu/%zu] %-16s %s\n", finished, cases.size(), c.name.c_str(),
-                 c.error.empty() ? c.outcome.c_str() : c.error.c_str());
+    std::fprintf(
+        stderr, "  [%zu/%zu] %-16s %s%s\n", finished, list.size(), c.name.c_str(),
+        owner[j].second >= 0 ? ("seed " + std::to_string(owner[j].second) + " ").c_str() : "",
+        outcome.c_str());
   });
+  for (Case& c : cases) {
+    std::sort(c.episodes.begin(), c.episodes.end(), [](const auto& a, const auto& b) {
+      return a["seed"].template get<int>() < b["seed"].template get<int>();
+    });
+    if (c.seeds.empty())
+      c.pass = c.error.empty() &&
+               sim::outcome_expected(c.expect, c.episodes.front()["outcome"].get<std::string>());
+    else
+      judge(c);
+  }
 
   int failed = 0;
   double total_wall = 0;
-  std::printf("\n%-16s %-28s %-14s %8s %8s  %s\n", "scenario", "expected", "outcome", "sim s",
-              "wall s", "result");
+  std::printf("\n%-16s %-6s %s\n", "scenario", "result", "expected -> measured");
   for (const Case& c : cases) {
     failed += !c.pass;
     total_wall += c.wall_s;
-    std::printf("%-16s %-28s %-14s %8.1f %8.1f  %s\n", c.name.c_str(), c.expect.c_str(),
-                c.error.empty() ? c.outcome.c_str() : "error", c.sim_s, c.wall_s,
-                c.pass ? "ok" : "FAIL");
+    std::printf("%-16s %-6s %s -> %s\n", c.name.c_str(), c.pass ? "ok" : "FAIL",
+                expectation_text(c).c_str(), measured_text(c).c_str());
   }
-  std::printf("\n%zu scenarios, %d failed\n", cases.size(), failed);
+  std::printf(
+      "\n%zu scenarios, %d failed (rates: one-sided tests; a scenario fails when its rate "
+      "is significantly worse than the bound)\n",
+      cases.size(), failed);
 
   nlohmann::json j = nlohmann::json::array();
-  for (const Case& c : cases)
+  for (const Case& c : cases) {
+    nlohmann::json tests = nlohmann::json::array();
+    for (const RateTest& t : c.tests)
+      tests.push_back({{"test", t.what},
+                       {"measured", t.measured},
+                       {"p_value", t.p_value},
+                       {"level", c.expect.level},
+                       {"pass", t.pass}});
     j.push_back({{"scenario", c.name},
                  {"file", c.file},
-                 {"expect", c.expect},
-                 {"outcome", c.outcome},
-                 {"cause", c.cause},
+                 {"expect", expectation_text(c)},
+                 {"measured", measured_text(c)},
+                 {"tests", tests},
                  {"error", c.error},
                  {"pass", c.pass},
                  {"wall_s", c.wall_s},
-                 {"summary", c.summary}});
-  write_json((fs::path(o.out) / "regress.json").string(), j);
-  if (!o.junit.empty()) {
-    std::ofstream x(o.junit);
-    if (!x) throw InputError(o.junit + ": cannot write the JUnit file");
-    x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      << "<testsuites><testsuite name=\"roverloop.regress\" tests=\"" << cases.size()
-      << "\" failures=\"" << failed << "\" time=\"" << total_wall << "\">\n";
-    for (const Case& c : cases) {
-      x << "  <testcase classname=\"roverloop.regress\" name=\"" << xml_escape(c.name)
-        << "\" time=\"" << c.wall_s << "\">";
-      if (!c.pass)
-        x << "<failure message=\""
-          << xml_escape(c.error.empty() ? "expected " + c.expect + ", got " + c.outcome : c.error)
-          << "\">" << xml_escape(c.cause) << "</failure>";
-      x << "</testcase>\n";
-    }
-    x << "</testsuite></testsuites>\n";
+                 {"episodes", c.episodes}});
   }
+  write_json((fs::path(o.out) / "regress.json").string(), j);
+  if (!o.junit.empty()) write_junit(o.junit, cases, failed, total_wall);
   std::printf("wrote %s/regress.json%s%s\n", o.out.c_str(), o.junit.empty() ? "" : " and ",
               o.junit.c_str());
   return failed ? 1 : 0;
@@ -179,12 +299,18 @@ int run_regress(const RegressOptions& o) {
 void add_regress_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<RegressOptions>();
   CLI::App* c = app.add_subcommand(
-      "regress", "Run the regression scenarios in parallel and compare outcomes with expect:");
+      "regress",
+      "Run the regression scenarios in parallel: expected outcomes, and rates over seeds tested "
+      "against their bounds");
   c->add_option("dir", o->dir, "folder of scenario files")->capture_default_str();
   c->add_option("--out", o->out, "folder for each episode's files and regress.json")
       ->capture_default_str();
   c->add_option("--junit", o->junit, "write a JUnit XML report here");
   c->add_option("-j,--jobs", o->jobs, "episodes at once (default: all cores)");
+  c->add_option("--seeds", o->seeds,
+                "run at most this many seeds of each rate expectation (a quick local run)");
+  c->add_option("--set", o->set,
+                "override a field in every scenario: path.to.field=value (repeatable)");
   c->add_option("--timeout", o->timeout_s, "wall-time limit per episode, s")->capture_default_str();
   c->callback([o, &exit_code] { exit_code = run_regress(*o); });
 }

@@ -60,15 +60,6 @@ void extend_product(std::vector<Overrides>& combos, const std::vector<Overrides>
   combos = std::move(next);
 }
 
-Wilson wilson_interval(int s, int n, double z) {
-  if (n <= 0) return {0, 1};
-  const double p = static_cast<double>(s) / n, z2 = z * z;
-  const double denom = 1 + z2 / n;
-  const double centre = (p + z2 / (2 * n)) / denom;
-  const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / denom;
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
-}
-
 namespace {
 
 std::string scalar_text(const YAML::Node& n) { return n.IsScalar() ? n.Scalar() : ""; }

@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "tools/stats.h"
+
 namespace roverloop {
 
 // Parameter overrides: (dotted path, value) pairs.
@@ -37,7 +39,7 @@ struct SweepSpec {
   std::vector<int> seeds;
   std::vector<std::string> axes;  // swept parameter paths, grid first, in file order
   double timeout_s = 600;
-  bool score = false;  // episodes run with the perception scorecard (run --score)
+  bool score = false;     // episodes run with the perception scorecard (run --score)
   double max_time_s = 0;  // the longest episode limit over the configurations (for --plan)
   std::vector<SweepEpisode> episodes() const;
 };
@@ -49,11 +51,6 @@ SweepSpec load_sweep(const std::string& path);
 
 // "A..B" or a YAML list of integers.
 std::vector<int> parse_seeds(const std::string& text, const std::string& where);
-
-struct Wilson {
-  double low, high;
-};
-Wilson wilson_interval(int successes, int n, double z = 1.959963984540054);
 
 // The per-configuration summary of the episode records (one JSON object per episode), as CSV
 // rows in configuration order; identical for the same records in any order.

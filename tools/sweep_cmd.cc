@@ -14,6 +14,7 @@
 
 #include "tools/commands.h"
 #include "tools/episode_io.h"
+#include "tools/episode_runner.h"
 #include "tools/input_error.h"
 #include "tools/subprocess.h"
 #include "tools/sweep.h"
@@ -92,10 +93,7 @@ int run_sweep(const SweepOptions& o) {
   std::vector<SweepEpisode> mine;
   for (const SweepEpisode& e : all)
     if (e.index % shards == shard) mine.push_back(e);
-  const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
-  // one episode per core: llvmpipe renders fastest on the calling thread (README, benchmarks);
-  // a value the user set is kept
-  setenv("LP_NUM_THREADS", "0", 0);
+  const int jobs = episode_parallelism(o.jobs);
   // closed loop on this machine: ~12x real time per core (README, benchmarks)
   const double est_s = static_cast<double>(mine.size()) * spec.max_time_s / 12.0 / jobs;
   if (o.plan) {
@@ -141,21 +139,20 @@ int run_sweep(const SweepOptions& o) {
                spec.name.c_str(), mine.size(), mine.size() - todo.size(), todo.size(), jobs);
 
   std::vector<Job> list;
+  std::vector<EpisodeSpec> specs;
   for (const SweepEpisode& e : todo) {
     const SweepConfig& c = spec.configs[static_cast<size_t>(e.config)];
-    const fs::path edir = dir / "episodes" / e.key();
-    fs::create_directories(edir, ec);
-    Job j;
-    j.argv = {self_path(), "run", c.scenario, "--no-video", "-q", "--out", edir.string()};
-    if (spec.score) j.argv.push_back("--score");
-    for (const std::string& s : spec.set) j.argv.insert(j.argv.end(), {"--set", s});
-    for (const auto& [p, v] : c.params) j.argv.insert(j.argv.end(), {"--set", p + "=" + v});
-    j.argv.insert(j.argv.end(), {"--set", "seed=" + std::to_string(e.seed)});
-    j.stdout_path = (edir / "stdout.txt").string();
-    j.stderr_path = (edir / "stderr.txt").string();
-    j.timeout_s = spec.timeout_s;
-    j.memory_limit_mb = o.memory_limit_mb;
-    list.push_back(j);
+    EpisodeSpec es;
+    es.scenario = c.scenario;
+    es.set = spec.set;
+    for (const auto& [p, v] : c.params) es.set.push_back(p + "=" + v);
+    es.set.push_back("seed=" + std::to_string(e.seed));
+    es.dir = dir / "episodes" / e.key();
+    es.score = spec.score;
+    es.timeout_s = spec.timeout_s;
+    es.memory_limit_mb = o.memory_limit_mb;
+    list.push_back(episode_job(es));
+    specs.push_back(es);
   }
   const bool tty = isatty(fileno(stderr));
   const auto t0 = std::chrono::steady_clock::now();
@@ -169,48 +166,7 @@ int run_sweep(const SweepOptions& o) {
     nlohmann::json params = nlohmann::json::object();
     for (const auto& [p, v] : c.params) params[p] = v;
     rec["params"] = params;
-    const fs::path edir = dir / "episodes" / e.key();
-    auto tail = [&] {
-      std::ifstream in(edir / "stderr.txt");
-      std::string t((std::istreambuf_iterator<char>(in)), {});
-      return t.size() > 2000 ? t.substr(t.size() - 2000) : t;
-    };
-    if (pr.timed_out) {
-      rec["outcome"] = "hang";
-      rec["cause"] =
-          "no result within the wall-time limit of " + std::to_string(spec.timeout_s) + " s";
-    } else if (pr.signal) {
-      rec["outcome"] = "crash";
-      rec["cause"] = "killed by signal " + std::to_string(pr.signal);
-      rec["stderr"] = tail();
-    } else if (pr.exit_code != 0) {
-      const std::string err = tail();
-      const bool oom = err.find("bad_alloc") != std::string::npos;
-      rec["outcome"] = oom ? "out_of_memory" : "error";
-      rec["cause"] = oom ? "ran out of memory (limit " + std::to_string(o.memory_limit_mb) + " MB)"
-                         : "exit code " + std::to_string(pr.exit_code);
-      rec["stderr"] = err;
-    } else {
-      try {
-        std::ifstream in(edir / "summary.json");
-        const nlohmann::json s = nlohmann::json::parse(in);
-        rec["outcome"] = s["outcome"];
-        rec["cause"] = s["cause"];
-        rec["metrics"] = s["metrics"];
-        if (s.contains("score")) {  // the headline figures; the rest stays in summary.json
-          const nlohmann::json& sc = s["score"];
-          rec["score"] = {{"false_alarms", sc["false_alarms"]},
-                          {"alarms", sc["alarms"]},
-                          {"missed_hazards", sc["missed_hazards"]},
-                          {"flow_over_3px", sc["flow"]["over_3px"]},
-                          {"flow_median_px", sc["flow"]["median_px"]},
-                          {"foe_median_error_px", sc["foe"]["median_error_px"]}};
-        }
-      } catch (const std::exception& ex) {
-        rec["outcome"] = "error";
-        rec["cause"] = std::string("unreadable summary.json: ") + ex.what();
-      }
-    }
+    rec.update(episode_record(specs[i], pr));
     append_durably(log, rec);
     records.push_back(rec);
     ++finished;

@@ -109,10 +109,33 @@ TEST(RegressCli, AnOutcomeThatDiffersFromItsExpectationFailsTheSuite) {
   std::ifstream x(junit);
   const std::string xml((std::istreambuf_iterator<char>(x)), {});
   EXPECT_NE(xml.find("tests=\"2\" failures=\"1\""), std::string::npos) << xml;
-  EXPECT_NE(xml.find("expected success, got timeout"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("expected success, measured timeout"), std::string::npos) << xml;
   std::ifstream j(dir / "out" / "regress.json");
   const nlohmann::json r = nlohmann::json::parse(j);
   ASSERT_EQ(r.size(), 2u);
+}
+
+TEST(RegressCli, ARateOverSeedsFailsAWeakenedNavigatorAndPassesAHarmlessChange) {
+  const fs::path dir = fresh_dir("regress_rates");
+  fs::create_directories(dir / "suite");
+  std::ifstream in(kScenarios + "rock_ahead.yaml");
+  std::string t((std::istreambuf_iterator<char>(in)), {});
+  t = t.substr(0, t.find("expect:")) + "expect: {seeds: 0..5, success_rate: {min: 0.5}}\n";
+  std::ofstream(dir / "suite" / "rock_ahead_rate.yaml") << t;
+  const std::string suite = "regress " + (dir / "suite").string() + " --jobs 2 --out ";
+  // a harmless change: a little more read noise
+  auto [ok, ok_text] = run(suite + (dir / "harmless").string() +
+                           " --set camera.read_noise_grey=1.6");
+  EXPECT_EQ(ok, 0) << ok_text;
+  EXPECT_NE(ok_text.find("success_rate >= 0.5"), std::string::npos) << ok_text;
+  // avoidance switched off: the rover drives into the rock on every seed
+  auto [weak, weak_text] = run(suite + (dir / "weak").string() +
+                               " --set nav.avoid.ttc_threshold_s=0");
+  EXPECT_EQ(weak, 1) << weak_text;
+  EXPECT_NE(weak_text.find("0/6 = 0.00"), std::string::npos) << weak_text;
+  // --seeds cuts the range for a quick local run
+  auto [quick, quick_text] = run(suite + (dir / "quick").string() + " --seeds 2");
+  EXPECT_NE(quick_text.find("2 episodes"), std::string::npos) << quick_text;
 }
 
 }  // namespace

@@ -1,0 +1,77 @@
+#include "tools/episode_runner.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <fstream>
+#include <thread>
+
+namespace roverloop {
+namespace fs = std::filesystem;
+
+Job episode_job(const EpisodeSpec& e) {
+  std::error_code ec;
+  fs::create_directories(e.dir, ec);
+  Job j;
+  j.argv = {self_path(), "run", e.scenario, "--no-video", "-q", "--out", e.dir.string()};
+  if (e.score) j.argv.push_back("--score");
+  for (const std::string& s : e.set) j.argv.insert(j.argv.end(), {"--set", s});
+  j.stdout_path = (e.dir / "stdout.txt").string();
+  j.stderr_path = (e.dir / "stderr.txt").string();
+  j.timeout_s = e.timeout_s;
+  j.memory_limit_mb = e.memory_limit_mb;
+  return j;
+}
+
+int episode_parallelism(int requested) {
+  setenv("LP_NUM_THREADS", "0", 0);
+  return requested > 0 ? requested
+                       : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+nlohmann::json episode_record(const EpisodeSpec& e, const ProcessResult& pr) {
+  nlohmann::json rec;
+  auto tail = [&] {
+    std::ifstream in(e.dir / "stderr.txt");
+    std::string t((std::istreambuf_iterator<char>(in)), {});
+    return t.size() > 2000 ? t.substr(t.size() - 2000) : t;
+  };
+  if (pr.timed_out) {
+    rec["outcome"] = "hang";
+    rec["cause"] = "no result within the wall-time limit of " + std::to_string(e.timeout_s) + " s";
+  } else if (pr.signal) {
+    rec["outcome"] = "crash";
+    rec["cause"] = "killed by signal " + std::to_string(pr.signal);
+    rec["stderr"] = tail();
+  } else if (pr.exit_code != 0) {
+    const std::string err = tail();
+    const bool oom = err.find("bad_alloc") != std::string::npos;
+    rec["outcome"] = oom ? "out_of_memory" : "error";
+    rec["cause"] = oom ? "ran out of memory (limit " + std::to_string(e.memory_limit_mb) + " MB)"
+                       : "exit code " + std::to_string(pr.exit_code);
+    rec["stderr"] = err;
+  } else {
+    try {
+      std::ifstream in(e.dir / "summary.json");
+      const nlohmann::json s = nlohmann::json::parse(in);
+      rec["outcome"] = s.at("outcome");
+      rec["cause"] = s.at("cause");
+      rec["metrics"] = s.at("metrics");
+      rec["end_time_s"] = s.at("end_time_s");
+      if (s.contains("score")) {  // the headline figures; the rest stays in summary.json
+        const nlohmann::json& sc = s["score"];
+        rec["score"] = {{"false_alarms", sc["false_alarms"]},
+                        {"alarms", sc["alarms"]},
+                        {"missed_hazards", sc["missed_hazards"]},
+                        {"flow_over_3px", sc["flow"]["over_3px"]},
+                        {"flow_median_px", sc["flow"]["median_px"]},
+                        {"foe_median_error_px", sc["foe"]["median_error_px"]}};
+      }
+    } catch (const std::exception& ex) {
+      rec["outcome"] = "error";
+      rec["cause"] = std::string("unreadable summary.json: ") + ex.what();
+    }
+  }
+  return rec;
+}
+
+}  // namespace roverloop

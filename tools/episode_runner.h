@@ -1,0 +1,38 @@
+// Isolated episodes for `regress` and `sweep`: each episode is its own `roverloop run` child
+// process, so that a crash, a hang or a memory blow-up is that episode's outcome, not the
+// batch's. One place builds the child's command line and reads back what it left.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "tools/subprocess.h"
+
+namespace roverloop {
+
+struct EpisodeSpec {
+  std::string scenario;          // scenario file
+  std::vector<std::string> set;  // --set overrides, in order (the seed among them)
+  std::filesystem::path dir;     // the episode's folder (created)
+  bool score = false;            // run --score (the perception scorecard)
+  double timeout_s = 0;          // wall-time limit (0 = none)
+  double memory_limit_mb = 0;    // address-space limit (0 = none)
+};
+
+// The child job for one episode (colour-only, no video, quiet).
+Job episode_job(const EpisodeSpec& e);
+
+// The number of episodes to run at once: `requested` when > 0, else one per core. Children
+// render on their own thread (LP_NUM_THREADS=0, unless the user set it): with one episode per
+// core that is llvmpipe's fastest.
+int episode_parallelism(int requested);
+
+// What an episode left: {"outcome", "cause"} and, when it finished, "metrics", "end_time_s" and
+// the scorecard's headline figures under "score". Outcomes beyond a run's own: "hang" (wall-time
+// limit), "crash" (a signal), "out_of_memory" and "error" (a non-zero exit, with the tail of its
+// stderr).
+nlohmann::json episode_record(const EpisodeSpec& e, const ProcessResult& r);
+
+}  // namespace roverloop

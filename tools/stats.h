@@ -1,0 +1,25 @@
+// The statistics of rates over seeds: the Wilson interval, and one-sided tests of a measured
+// rate against a bound (exact binomial for shares of episodes, Poisson for counts per distance).
+#pragma once
+
+namespace roverloop {
+
+struct Wilson {
+  double low, high;
+};
+// The Wilson score interval of `successes` in `n` (95 % for the default z).
+Wilson wilson_interval(int successes, int n, double z = 1.959963984540054);
+
+// P(X <= k) for X ~ Binomial(n, p).
+double binomial_cdf(int k, int n, double p);
+// P(X <= k) for X ~ Poisson(lambda).
+double poisson_cdf(int k, double lambda);
+
+// One-sided p-values: how likely a result this low (at_least) or this high (at_most) is when the
+// true rate sits exactly on the bound. A small p-value says the bound is broken.
+double p_below_min(int successes, int n, double min_rate);  // H0: rate >= min_rate
+double p_above_max(int events, int n, double max_rate);     // H0: rate <= max_rate
+// Events over an exposure (e.g. false alarms over distance / 10 m), H0: rate <= max_rate.
+double p_count_above_max(int events, double exposure, double max_rate);
+
+}  // namespace roverloop
