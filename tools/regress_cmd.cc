@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "sim/random.h"
 #include "tools/commands.h"
 #include "tools/episode_io.h"
 #include "tools/episode_runner.h"
@@ -32,6 +33,8 @@ struct RegressOptions {
   int seeds = 0;  // > 0: at most this many seeds per rate expectation
   double timeout_s = 900;
   std::vector<std::string> set;
+  std::string save_baseline, baseline;
+  bool exact = false;
 };
 
 // One test of a rate against a bound.
@@ -48,6 +51,7 @@ struct Case {
   std::vector<nlohmann::json> episodes;  // per seed: seed, outcome, cause, metrics (, score)
   std::vector<RateTest> tests;
   std::string error;  // an episode that did not finish (crash, hang, error)
+  std::vector<std::string> against_baseline;  // what failed against the baseline
   int successes = 0, collisions = 0, false_alarms = 0;
   double distance_m = 0, wall_s = 0;
   bool pass = false;
@@ -80,6 +84,22 @@ std::string fmt(const char* f, double v) {
   char b[64];
   std::snprintf(b, sizeof b, f, v);
   return b;
+}
+
+// Per-frame hashes of an episode: each frame's trajectory row and perception line (the decision
+// and everything the navigator saw), 8 hex digits a frame, in frame order; empty without files.
+std::string frame_hashes(const fs::path& dir) {
+  std::ifstream traj(dir / "trajectory.csv"), perc(dir / "perception.jsonl");
+  std::string row, line, out;
+  std::getline(traj, row);  // the header
+  while (std::getline(traj, row)) {
+    if (!std::getline(perc, line)) line.clear();
+    char h[9];
+    const uint64_t v = sim::fnv1a(row) ^ (sim::fnv1a(line) * 0x100000001b3ull);
+    std::snprintf(h, sizeof h, "%08x", static_cast<unsigned>(v ^ (v >> 32)));
+    out += h;
+  }
+  return out;
 }
 
 // The rate tests of a case whose episodes have all finished.
@@ -124,8 +144,10 @@ std::string expectation_text(const Case& c) {
 
 std::string measured_text(const Case& c) {
   if (!c.error.empty()) return "error: " + c.error;
+  std::string tail;
+  for (const std::string& b : c.against_baseline) tail += "; " + b;
   if (c.seeds.empty())
-    return c.episodes.empty() ? "" : c.episodes.front()["outcome"].get<std::string>();
+    return (c.episodes.empty() ? "" : c.episodes.front()["outcome"].get<std::string>()) + tail;
   std::string s;
   const int n = static_cast<int>(c.episodes.size());
   for (const RateTest& t : c.tests) {
@@ -141,7 +163,7 @@ std::string measured_text(const Case& c) {
     }
     s += (s.empty() ? "" : "; ") + m + " p " + fmt("%.3f", t.p_value);
   }
-  return s;
+  return s + tail;
 }
 
 void write_junit(const std::string& path, const std::vector<Case>& cases, int failed,
@@ -169,7 +191,80 @@ void write_junit(const std::string& path, const std::vector<Case>& cases, int fa
   if (!x) throw InputError(path + ": writing the JUnit file failed");
 }
 
+// What a baseline keeps of a suite's run: per scenario its counts and, per seed, the outcome
+// and the per-frame hashes.
+nlohmann::json baseline_json(const std::vector<Case>& cases) {
+  nlohmann::json b = {{"format", "roverloop-baseline-1"}, {"scenarios", nlohmann::json::object()}};
+  for (const Case& c : cases) {
+    nlohmann::json eps = nlohmann::json::object();
+    for (const auto& e : c.episodes)
+      eps[std::to_string(e["seed"].get<int>())] = {{"outcome", e["outcome"]},
+                                                   {"frames_hash", e["frames_hash"]}};
+    b["scenarios"][c.name] = {{"episodes_run", c.episodes.size()}, {"successes", c.successes},
+                              {"collisions", c.collisions},        {"false_alarms", c.false_alarms},
+                              {"distance_m", c.distance_m},        {"episodes", eps}};
+  }
+  return b;
+}
+
+// Compares each case with the baseline: a significant drop of its success rate fails it (one-
+// sided Fisher exact test at its level); with --exact, any episode whose frames differ fails it,
+// naming the first differing frame. Improvements are listed.
+void compare_with_baseline(const RegressOptions& o, std::vector<Case>& cases) {
+  std::ifstream in(o.baseline);
+  if (!in)
+    throw InputError(o.baseline + ": cannot read the baseline (make one with --save-baseline)");
+  nlohmann::json b;
+  try {
+    b = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw InputError(o.baseline + ": not a baseline file (" + e.what() + ")");
+  }
+  if (b.value("format", "") != "roverloop-baseline-1")
+    throw InputError(o.baseline + ": not a roverloop baseline (format roverloop-baseline-1)");
+  std::printf("\nagainst the baseline %s:\n", o.baseline.c_str());
+  for (Case& c : cases) {
+    if (!b["scenarios"].contains(c.name)) {
+      std::printf("  %-16s new (not in the baseline)\n", c.name.c_str());
+      continue;
+    }
+    const nlohmann::json& s = b["scenarios"][c.name];
+    const int bk = s["successes"], bn = static_cast<int>(s["episodes_run"].get<size_t>());
+    const int k = c.successes, n = static_cast<int>(c.episodes.size());
+    const double p = p_drop_fisher(bk, bn, k, n), p_up = p_drop_fisher(n - k, n, bn - bk, bn);
+    std::string verdict = "same";
+    if (p < c.expect.level) {
+      verdict = "DROP";
+      c.pass = false;
+      c.tests.push_back(
+          {"success_rate not below the baseline " + std::to_string(bk) + "/" + std::to_string(bn),
+           n ? double(k) / n : 0.0, p, false});
+    } else if (p_up < c.expect.level) {
+      verdict = "improved";
+    }
+    std::printf("  %-16s success %d/%d, baseline %d/%d: %s (p %.3f)\n", c.name.c_str(), k, n, bk,
+                bn, verdict.c_str(), verdict == "improved" ? p_up : p);
+    if (!o.exact) continue;
+    for (const auto& e : c.episodes) {
+      const std::string seed = std::to_string(e["seed"].get<int>());
+      if (!s["episodes"].contains(seed)) continue;
+      const std::string a = s["episodes"][seed]["frames_hash"], h = e["frames_hash"];
+      if (a == h) continue;
+      size_t f = 0;
+      while (8 * f + 8 <= std::min(a.size(), h.size()) && a.compare(8 * f, 8, h, 8 * f, 8) == 0)
+        ++f;
+      const std::string what = "seed " + seed + ": first differing frame " + std::to_string(f) +
+                               " (baseline " + std::to_string(a.size() / 8) + " frames, now " +
+                               std::to_string(h.size() / 8) + ")";
+      std::printf("  %-16s NOT EXACT, %s\n", c.name.c_str(), what.c_str());
+      c.pass = false;
+      c.against_baseline.push_back("not exact, " + what);
+    }
+  }
+}
+
 int run_regress(const RegressOptions& o) {
+  if (o.exact && o.baseline.empty()) throw InputError("--exact needs --baseline FILE");
   if (!fs::is_directory(o.dir)) throw InputError(o.dir + ": not a folder of scenario files");
   if (o.seeds < 0) throw InputError("--seeds must be 1 or more (0: each scenario's own range)");
   std::vector<fs::path> files;
@@ -225,6 +320,7 @@ int run_regress(const RegressOptions& o) {
     Case& c = cases[owner[j].first];
     nlohmann::json rec = episode_record(specs[j], r);
     rec["seed"] = owner[j].second;
+    rec["frames_hash"] = frame_hashes(specs[j].dir);
     c.wall_s += r.wall_s;
     const std::string outcome = rec["outcome"];
     const bool ran = rec.contains("metrics");
@@ -253,6 +349,8 @@ int run_regress(const RegressOptions& o) {
     else
       judge(c);
   }
+
+  if (!o.baseline.empty()) compare_with_baseline(o, cases);
 
   int failed = 0;
   double total_wall = 0;
@@ -289,6 +387,10 @@ int run_regress(const RegressOptions& o) {
   }
   write_json((fs::path(o.out) / "regress.json").string(), j);
   if (!o.junit.empty()) write_junit(o.junit, cases, failed, total_wall);
+  if (!o.save_baseline.empty()) {
+    write_json(o.save_baseline, baseline_json(cases));
+    std::printf("wrote the baseline %s\n", o.save_baseline.c_str());
+  }
   std::printf("wrote %s/regress.json%s%s\n", o.out.c_str(), o.junit.empty() ? "" : " and ",
               o.junit.c_str());
   return failed ? 1 : 0;
@@ -312,6 +414,12 @@ void add_regress_command(CLI::App& app, int& exit_code) {
   c->add_option("--set", o->set,
                 "override a field in every scenario: path.to.field=value (repeatable)");
   c->add_option("--timeout", o->timeout_s, "wall-time limit per episode, s")->capture_default_str();
+  c->add_option("--save-baseline", o->save_baseline,
+                "store each scenario's rates and each episode's per-frame hashes here");
+  c->add_option("--baseline", o->baseline,
+                "compare with a stored baseline: fail on a significant drop of a success rate");
+  c->add_flag("--exact", o->exact,
+              "with --baseline: fail on any episode whose frames differ, naming the first");
   c->callback([o, &exit_code] { exit_code = run_regress(*o); });
 }
 

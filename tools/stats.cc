@@ -48,4 +48,15 @@ double p_count_above_max(int events, double exposure, double max_rate) {
   return 1 - poisson_cdf(events - 1, max_rate * exposure);
 }
 
+double p_drop_fisher(int base_k, int base_n, int now_k, int now_n) {
+  const int K = base_k + now_k, N = base_n + now_n;
+  auto lchoose = [](int n, int k) {
+    return std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0);
+  };
+  double sum = 0;
+  for (int x = std::max(0, K - base_n); x <= std::min(now_k, K); ++x)
+    sum += std::exp(lchoose(K, x) + lchoose(N - K, now_n - x) - lchoose(N, now_n));
+  return std::min(1.0, sum);
+}
+
 }  // namespace roverloop

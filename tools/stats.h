@@ -22,4 +22,8 @@ double p_above_max(int events, int n, double max_rate);     // H0: rate <= max_r
 // Events over an exposure (e.g. false alarms over distance / 10 m), H0: rate <= max_rate.
 double p_count_above_max(int events, double exposure, double max_rate);
 
+// One-sided Fisher exact test of a drop: the probability, with the margins fixed, of `now_k` of
+// `now_n` successes or fewer when `base_k` of `base_n` succeeded before and both share a rate.
+double p_drop_fisher(int base_k, int base_n, int now_k, int now_n);
+
 }  // namespace roverloop

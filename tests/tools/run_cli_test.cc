@@ -115,22 +115,48 @@ TEST(RegressCli, AnOutcomeThatDiffersFromItsExpectationFailsTheSuite) {
   ASSERT_EQ(r.size(), 2u);
 }
 
+TEST(RegressCli, ExactAgainstABaselineNamesTheFirstDifferingFrame) {
+  const fs::path dir = fresh_dir("regress_exact");
+  fs::create_directories(dir / "suite");
+  std::ifstream in(kScenarios + "open_plain.yaml");
+  std::string t((std::istreambuf_iterator<char>(in)), {});
+  t.replace(t.find("max_time_s: 90"), 14, "max_time_s: 3");
+  t = t.substr(0, t.find("expect:")) + "expect: {seeds: 0..1, success_rate: {min: 0}}\n";
+  std::ofstream(dir / "suite" / "plain.yaml") << t;
+  const std::string suite = "regress " + (dir / "suite").string() + " --jobs 2 --out ";
+  const std::string base = (dir / "baseline.json").string();
+  auto [saved, saved_text] = run(suite + (dir / "a").string() + " --save-baseline " + base);
+  ASSERT_EQ(saved, 0) << saved_text;
+  auto [same, same_text] = run(suite + (dir / "b").string() + " --baseline " + base + " --exact");
+  EXPECT_EQ(same, 0) << same_text;
+  EXPECT_NE(same_text.find("same"), std::string::npos) << same_text;
+  // a tiny change of the camera: the frames, and so the decisions, differ from some frame on
+  auto [changed, changed_text] = run(suite + (dir / "c").string() + " --baseline " + base +
+                                     " --exact --set camera.read_noise_grey=1.6");
+  EXPECT_EQ(changed, 1) << changed_text;
+  EXPECT_NE(changed_text.find("first differing frame"), std::string::npos) << changed_text;
+  auto [bad, bad_text] = run(suite + (dir / "d").string() + " --exact");
+  EXPECT_EQ(bad, 2) << bad_text;
+}
+
 TEST(RegressCli, ARateOverSeedsFailsAWeakenedNavigatorAndPassesAHarmlessChange) {
   const fs::path dir = fresh_dir("regress_rates");
   fs::create_directories(dir / "suite");
-  std::ifstream in(kScenarios + "rock_ahead.yaml");
+  // the wall that the rover must stop in front of: it does on every seed of 0..7
+  std::ifstream in(kScenarios + "stop_wall.yaml");
   std::string t((std::istreambuf_iterator<char>(in)), {});
   t = t.substr(0, t.find("expect:")) + "expect: {seeds: 0..5, success_rate: {min: 0.5}}\n";
-  std::ofstream(dir / "suite" / "rock_ahead_rate.yaml") << t;
+  std::ofstream(dir / "suite" / "stop_wall_rate.yaml") << t;
   const std::string suite = "regress " + (dir / "suite").string() + " --jobs 2 --out ";
   // a harmless change: a little more read noise
   auto [ok, ok_text] = run(suite + (dir / "harmless").string() +
                            " --set camera.read_noise_grey=1.6");
   EXPECT_EQ(ok, 0) << ok_text;
   EXPECT_NE(ok_text.find("success_rate >= 0.5"), std::string::npos) << ok_text;
-  // avoidance switched off: the rover drives into the rock on every seed
-  auto [weak, weak_text] = run(suite + (dir / "weak").string() +
-                               " --set nav.avoid.ttc_threshold_s=0");
+  // avoidance and the stop switched off: the rover drives into the wall on every seed
+  auto [weak, weak_text] =
+      run(suite + (dir / "weak").string() +
+          " --set nav.avoid.ttc_threshold_s=0 --set nav.avoid.stop_ttc_s=0.001");
   EXPECT_EQ(weak, 1) << weak_text;
   EXPECT_NE(weak_text.find("0/6 = 0.00"), std::string::npos) << weak_text;
   // --seeds cuts the range for a quick local run

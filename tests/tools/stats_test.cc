@@ -30,6 +30,13 @@ TEST(Stats, OneSidedTestsFailOnlyWhatIsSignificantlyWorse) {
   EXPECT_NEAR(p_count_above_max(9, 10.0, 0.5), 0.0681, 0.0005);
 }
 
+TEST(Stats, FisherDropTest) {
+  // 8 of 8 before, 2 of 8 now: P = C(10,2) C(6,6) / C(16,8) + C(10,1)... = 0.0035
+  EXPECT_NEAR(p_drop_fisher(8, 8, 2, 8), 0.0035, 0.0001);
+  EXPECT_DOUBLE_EQ(p_drop_fisher(4, 8, 8, 8), 1.0);  // a rise is no drop
+  EXPECT_GT(p_drop_fisher(7, 8, 6, 8), 0.05);        // one fewer is noise
+}
+
 TEST(Stats, WilsonInterval) {
   const Wilson w = wilson_interval(8, 10);
   EXPECT_NEAR(w.low, 0.490, 0.001);
