@@ -1,5 +1,4 @@
 # A rock right of the path, overlapping it: swerve left.
-# Observed: it touches the rock at t = 24.5 s; collision is the recorded outcome, not the goal.
 name: rock_right
 seed: 13
 world:
@@ -13,7 +12,8 @@ rover:
 nav:
   derotate: {enabled: true}
   heading: {enabled: true, goal_deg: 0, clear_frames: 14}
-  avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
+  avoid: {ttc_threshold_s: 3.0, roi_top: 0.33, roi_bottom: 0.6}
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 90}
-expect: {outcome: "collision"}  # measured (it succeeded with the earlier camera)
+# measured on seeds 0..7: 3 of 8 succeed, 4 collide, 1 times out
+expect: {seeds: 0..7, success_rate: {min: 0.32}}

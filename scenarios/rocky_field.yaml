@@ -9,7 +9,8 @@ rover:
 nav:
   derotate: {enabled: true}
   heading: {enabled: true, goal_deg: 0, clear_frames: 14}
-  avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
+  avoid: {ttc_threshold_s: 3.0, roi_top: 0.33, roi_bottom: 0.6}
 goal: {kind: line, x_m: 5, heading_deg: 0}
 limits: {max_time_s: 150}
-expect: {outcome: "success|collision|timeout|stuck"}
+# measured on seeds 0..7: 1 of 8 succeed, 6 collide, 1 tips; 5.8 false alarms per 10 m
+expect: {seeds: 0..7, false_alarms_per_10m: {max: 12}}

@@ -1,5 +1,4 @@
 # A wall of rocks across the path with one 1.2 m opening, 1.5 m left of the path.
-# Observed: it touches rock 6 of the wall at t = 20 s; collision is the recorded outcome.
 name: wall_opening
 seed: 15
 world:
@@ -22,7 +21,8 @@ rover:
 nav:
   derotate: {enabled: true}
   heading: {enabled: true, goal_deg: 0, clear_frames: 14}
-  avoid: {ttc_threshold_s: 3.0, roi_bottom: 0.6}
+  avoid: {ttc_threshold_s: 3.0, roi_top: 0.33, roi_bottom: 0.6}
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 120}
-expect: {outcome: "collision"}  # measured (it succeeded with the earlier camera)
+# measured on seeds 0..7: 8 of 8 collide; 1.0 false alarm per 10 m
+expect: {seeds: 0..7, false_alarms_per_10m: {max: 5}}
