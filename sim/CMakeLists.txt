@@ -10,11 +10,35 @@ add_library(roverloop_sim STATIC
   scenario_file.cc
   terrain.cc
   world.cc
+  camera_model.cc
+  sensor_model.cc
+  render/context.cc
+  render/gl.cc
+  render/geometry.cc
+  render/terrain_lod.cc
+  render/rock_draw.cc
+  render/sun_bake.cc
+  render/passes.cc
   renderer.cc
   ground_truth.cc
   scorecard.cc
   episode.cc)
 add_library(roverloop::sim ALIAS roverloop_sim)
+
+# the renderer's GLSL shaders, edited as render/shaders/*.glsl and embedded into a generated
+# header (sim/render/shader_sources.h) as raw string literals
+file(GLOB ROVERLOOP_SHADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/shaders/*.glsl)
+string(REPLACE ";" "|" ROVERLOOP_SHADER_ARG "${ROVERLOOP_SHADERS}")  # one command-line argument
+set(ROVERLOOP_SHADER_HEADER ${PROJECT_BINARY_DIR}/generated/sim/render/shader_sources.h)
+add_custom_command(
+  OUTPUT ${ROVERLOOP_SHADER_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${ROVERLOOP_SHADER_HEADER}
+          -DNAMESPACE=roverloop::sim::render::shaders -DINPUTS=${ROVERLOOP_SHADER_ARG}
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_glsl.cmake
+  DEPENDS ${ROVERLOOP_SHADERS} ${PROJECT_SOURCE_DIR}/cmake/embed_glsl.cmake
+  COMMENT "Embedding the renderer's GLSL shaders" VERBATIM)
+target_sources(roverloop_sim PRIVATE ${ROVERLOOP_SHADER_HEADER})
+target_include_directories(roverloop_sim PRIVATE ${PROJECT_BINARY_DIR}/generated)
 target_include_directories(roverloop_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(roverloop_sim SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)

@@ -152,7 +152,6 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
   const int64_t max_ticks = static_cast<int64_t>(std::llround(s.limits.max_time_s * rate));
   const int64_t latency = static_cast<int64_t>(std::llround(s.loop.nav_latency_s * rate));
   const int64_t rest_ticks = static_cast<int64_t>(std::llround(s.limits.rest_time_s * rate));
-  const int blur_back = static_cast<int>(std::llround(s.camera.exposure_ms * 1e-3 * rate));
   std::vector<const Rock*> hazards;
   for (const Rock& r : world.rocks())
     if (r.height_m > hazard) hazards.push_back(&r);
@@ -178,8 +177,7 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
     nav::Command command;
   };
   std::deque<Pending> pending;
-  std::deque<Renderer::View> recent;  // poses of the last ticks, for motion blur
-  nav::Command command{};             // held between decisions
+  nav::Command command{};  // held between decisions
   nav::Behaviour last_behaviour = nav::Behaviour::kCruise;
   CameraImage image;
   const bool scripted = s.drive.mode == "script";
@@ -209,11 +207,8 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
     // the camera: a frame on its ticks, the navigator steps on it
     if (tick == next_frame_tick) {
       X_WC = st.X_WB * X_BC;
-      const Renderer::View now{X_WC, st.X_WB};
       const auto r0 = Clock::now();
-      const Renderer::View open =
-          recent.empty() || s.camera.motion_blur_subframes <= 1 ? now : recent.front();
-      camera.render(open, now, image, outputs);
+      camera.capture(st.X_WB, image, outputs);  // motion blur over the ticks before this one
       const auto r1 = Clock::now();
       nav::Frame f;
       f.gray = image.gray;
@@ -281,8 +276,7 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
     const auto p0 = Clock::now();
     world.step();
     t_physics += seconds(Clock::now() - p0);
-    recent.push_back({world.rover().X_WB * X_BC, world.rover().X_WB});
-    while (static_cast<int>(recent.size()) > std::max(1, blur_back)) recent.pop_front();
+    camera.advance(world.rover().X_WB);
 
     // outcomes, the world's first
     const RoverState& now = world.rover();

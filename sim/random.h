@@ -15,13 +15,20 @@ inline uint64_t fnv1a(std::string_view text) {
   return h;
 }
 
-// splitmix64 of the seed mixed with an FNV-1a hash of the stream name
-inline uint64_t derive_seed(uint64_t seed, std::string_view stream) {
-  const uint64_t h = fnv1a(stream);
-  uint64_t z = seed + 0x9e3779b97f4a7c15ull * (h | 1);
+// splitmix64's output function (Steele, Lea and Flood 2014): a bijective mix of 64 bits
+inline uint64_t mix64(uint64_t z) {
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
   return z ^ (z >> 31);
+}
+
+// splitmix64 at state x: a hash of x, e.g. a pixel's noise draws from (frame key + pixel)
+inline uint64_t splitmix64(uint64_t x) { return mix64(x + 0x9e3779b97f4a7c15ull); }
+
+// splitmix64 of the seed mixed with an FNV-1a hash of the stream name
+inline uint64_t derive_seed(uint64_t seed, std::string_view stream) {
+  const uint64_t h = fnv1a(stream);
+  return mix64(seed + 0x9e3779b97f4a7c15ull * (h | 1));
 }
 
 inline std::mt19937_64 make_rng(uint64_t seed, std::string_view stream) {

@@ -3,48 +3,31 @@
 // procedural regolith texture, the sun's light and shadows (baked once at start: the world is
 // static) and dust haze, and reads back colour and, for ground truth, linear depth and instance
 // ids. Camera frame: x right, y down, z forward (OpenCV's).
+//
+// Its parts: the camera's geometry (sim/camera_model.h), the GL passes (sim/render/), the lens
+// and sensor on the CPU (sim/sensor_model.h). The renderer owns the frame: motion blur over the
+// exposure, radial distortion, then the sensor.
 #pragma once
 
 #include <Eigen/Geometry>
+#include <deque>
 #include <memory>
 #include <opencv2/core.hpp>
-#include <random>
 #include <string>
-#include <vector>
 
+#include "sim/camera_image.h"
+#include "sim/camera_model.h"
 #include "sim/camera_params.h"
+#include "sim/sensor_model.h"
 #include "sim/world.h"
 
 namespace roverloop::sim {
 
-struct Intrinsics {
-  double fx, fy, cx, cy;
-  int width, height;
-  double k1 = 0, k2 = 0;  // radial distortion (Brown), applied to normalised coordinates
-  static Intrinsics from(const CameraParams& p);
-  // Pixel of a point in the camera frame (z > 0), distortion included.
-  Eigen::Vector2d project(const Eigen::Vector3d& pc) const;
-  // Normalised undistorted ray (x/z, y/z) of each pixel, CV_32FC2 (inverts the distortion).
-  cv::Mat rays() const;
-};
-
-struct CameraImage {
-  cv::Mat rgb;        // CV_8UC3 (RGB order), with sensor noise
-  cv::Mat gray;       // CV_8UC1, what the navigator gets
-  cv::Mat depth_m;    // CV_32F, distance along the optical axis; 0 where nothing (sky)
-  cv::Mat instances;  // CV_16U: terrain 0, rocks 1..n, rover kRoverId, sky kSkyId
-};
-
-constexpr uint16_t kRoverId = 60000;
-constexpr uint16_t kSkyId = 65535;
-
-// The camera mount: camera frame in the chassis frame.
-Eigen::Isometry3d camera_in_body(const CameraParams& p);
-
 class Renderer {
  public:
   // Creates the OSMesa context and uploads the world's meshes. Throws std::runtime_error with a
-  // clear message when OSMesa or a 3.3 core context is not available.
+  // clear message when OSMesa or a 3.3 core context is not available. The world's physics rate
+  // turns exposure_ms into physics ticks for motion blur.
   Renderer(const CameraParams& p, const World& world, uint64_t seed);
   ~Renderer();
   Renderer(const Renderer&) = delete;
@@ -63,6 +46,13 @@ class Renderer {
   // the scene's motion_blur_subframes renders in between, depth and ids are those at `close`.
   void render(const View& open, const View& close, CameraImage& out, Outputs outputs);
 
+  // The closed loop's camera, which keeps the rover's recent poses for motion blur itself:
+  // advance() after every physics tick with the rover's pose, capture() on the camera's ticks. The
+  // shutter closes at X_WB (the camera on its mount) and opens at the oldest pose kept, the
+  // last exposure_ms of ticks (at the first frame: X_WB too).
+  void advance(const Eigen::Isometry3d& X_WB);
+  void capture(const Eigen::Isometry3d& X_WB, CameraImage& out, Outputs outputs);
+
   const std::string& gl_info() const { return info_; }  // vendor, renderer, version
   const Intrinsics& intrinsics() const { return K_; }
   struct Triangles {
@@ -73,20 +63,18 @@ class Renderer {
 
  private:
   struct Gl;
-  void bake_light(const World& world);
-  // into the framebuffer, from the undistorted camera Kr_
-  void draw_scene(const View& v);
-  template <class T>
-  void sensor(const T* colour, int channels, CameraImage& out);
+  void read_ground_truth(CameraImage& out) const;
   CameraParams p_;
-  Intrinsics K_;   // the output camera
-  Intrinsics Kr_;  // the rendered pinhole camera (wider than K_ when distortion is on)
-  cv::Mat map_;    // output pixel -> rendered pixel (CV_32FC2) when distortion is on
+  Intrinsics K_;      // the output camera
+  PinholeView view_;  // the rendered pinhole camera (wider than K_ when distortion is on) and the
+                      // map from K_'s pixels into it
+  Eigen::Isometry3d X_BC_;
   Triangles triangles_;
-
   std::unique_ptr<Gl> gl_;
   std::string info_;
-  std::mt19937_64 noise_;
+  SensorModel sensor_;
+  std::deque<View> recent_;  // poses after the last physics ticks, for motion blur
+  size_t blur_ticks_;        // how many are kept: the exposure in ticks, at least 1
 };
 
 }  // namespace roverloop::sim

@@ -1,0 +1,87 @@
+// Pass 2: regolith and rock look from the surface texture: multi-scale value noise on the world
+// position, pebbles, the baked sun light, sky ambient, dust haze; the sky from the zenith colour
+// to the dusty horizon. Band-limited like a camera that integrates light over each pixel: every
+// texture component is faded to its mean where the pixel's footprint no longer resolves it, so
+// the far ground is smooth instead of shimmering from frame to frame (docs/camera.md).
+uniform sampler2D surface;
+uniform sampler2D light_map;
+uniform vec4 light_map_xy;  // world xy -> texture coordinates: scale xy, offset xy
+uniform float light_map_px; // its side in texels
+uniform mat3 ray_of_pixel;  // (u, v, 1) -> the world ray through pixel (u, v), camera z = 1
+uniform float pixel_rad;    // one pixel's angle (1 / fx)
+uniform vec3 eye;
+uniform vec3 sun_dir;
+uniform vec3 albedo[3];     // by material
+uniform vec3 zenith;
+uniform vec3 horizon;       // also the colour the haze fades to
+uniform float haze;
+uniform vec2 fade;          // a component fades out as its cells shrink from fade.x to fade.y px
+layout(location = 0) out vec4 colour;
+// 2-D value noise on the world position projected along a slant (so that the vertical faces of
+// rocks are textured too): four hashes per octave instead of a 3-D noise's eight
+float hash(vec2 p) { p = fract(p * vec2(0.3183099, 0.3678794) + 0.1); p *= 17.0;
+  return fract(p.x * p.y * (p.x + p.y)); }
+float vnoise(vec2 x) {
+  vec2 i = floor(x); vec2 f = fract(x); f = f * f * (3.0 - 2.0 * f);
+  return mix(mix(hash(i), hash(i + vec2(1, 0)), f.x), mix(hash(i + vec2(0, 1)), hash(i + vec2(1, 1)), f.x), f.y);
+}
+// how much of a component with cells of `cell` (m) survives a footprint of w (m): 1 while a cell
+// spans fade.x pixels or more, 0 under fade.y
+float keep(float cell, float w) { return smoothstep(fade.y, fade.x, cell / w); }
+// One layer of pebbles: in some cells of side `cell` (a share `density`), a dome of radius
+// 0.12-0.24 cell, lit on its sunward side, dark on the other, with a shadow on the ground beyond
+// it. Returns the factor on the direct light; 1 where there is no pebble or it is not resolved.
+float pebbles(vec2 q, float cell, float density, float w, float salt) {
+  float k = keep(2.0 * 0.12 * cell, w);
+  if (k <= 0.0) return 1.0;
+  vec2 c = floor(q / cell) + salt;
+  if (hash(c) > density) return 1.0;
+  float r = 0.12 + 0.12 * hash(c + 5.3);
+  vec2 d = fract(q / cell) - (0.3 + 0.4 * vec2(hash(c + 11.1), hash(c + 23.7)));
+  float e = w / cell;  // the footprint in cell units: edges are smoothed over it
+  float rr = length(d);
+  float inside = smoothstep(r + 0.5 * e, r - 0.5 * e, rr);
+  vec3 n = vec3(d / r, sqrt(max(0.0, 1.0 - dot(d, d) / (r * r))));
+  float lit = max(dot(normalize(n), sun_dir), 0.0) / max(sun_dir.z, 0.05);
+  vec2 away = normalize(sun_dir.xy + 1e-6) * r * 0.7 * length(sun_dir.xy) / max(sun_dir.z, 0.05);
+  float shadow = smoothstep(r + 0.5 * e, r - 0.5 * e, length(d + away)) * (1.0 - inside);
+  return mix(1.0, mix(1.0 - 0.5 * shadow, lit, inside), k);
+}
+void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  vec4 s = texelFetch(surface, px, 0);
+  vec3 ray = ray_of_pixel * vec3(gl_FragCoord.xy - 0.5, 1.0);
+  if (s.g < 0.0) {  // the sky's material
+    float up = max(0.0, ray.z / length(ray));
+    colour = vec4(mix(zenith, horizon, exp(-up / 0.2)) / 255.0, 1.0);
+    return;
+  }
+  vec3 world_pos = eye + s.b * ray;
+  int material = int(s.g + 0.5);
+  vec2 q = world_pos.xy + world_pos.z * vec2(0.61, 0.37);
+  // the pixel's footprint on the texture (m): the longer of its two screen steps, at most what a
+  // surface seen at 3 degrees would give (a step across an edge is not a footprint)
+  float along = s.b * length(ray) * pixel_rad;
+  float wa = length(dFdx(q)), wb = length(dFdy(q));
+  float w = min(sqrt(wa * wb), 20.0 * along);
+  w = max(w, along);
+  float light = material == 0
+      ? textureLod(light_map, world_pos.xy * light_map_xy.xy + light_map_xy.zw,
+                   max(0.0, log2(w * light_map_xy.x * light_map_px))).r
+      : s.r;
+  // octaves an octave apart from 50 cm down to 4 mm cells, each faded where the pixel does not
+  // resolve it: at every distance some texture lies at the scale of a few pixels
+  float t = 0.5, cell = 0.5, amp = 0.3;
+  for (int i = 0; i < 7; ++i) {
+    float k = keep(cell, w);
+    if (k > 0.0) t += amp * k * (vnoise(q / cell + float(i) * 7.3) - 0.5);
+    cell *= 0.5;
+    amp *= 0.82;
+  }
+  float direct = 1.0;
+  if (material == 0) direct = pebbles(q, 0.10, 0.08, w, 0.0) * pebbles(q, 0.04, 0.25, w, 17.0);
+  vec3 a = albedo[material] * (0.65 + 0.7 * t);
+  vec3 c = a * (0.25 * horizon / 200.0 + 1.1 * light * direct) * 255.0;
+  float fog = 1.0 - exp(-haze * distance(world_pos, eye) / 100.0);
+  colour = vec4(mix(c, horizon, fog) / 255.0, 1.0);
+}

@@ -1,0 +1,36 @@
+// The sun's light on the static world, computed once at start: a shadow map from the sun
+// (terrain and rocks), then the terrain's light map drawn from above (Lambert x shadow, sampled
+// at the world xy by the shading pass) and each rock vertex's shadow factor.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "sim/camera_params.h"
+#include "sim/render/geometry.h"
+#include "sim/world.h"
+
+namespace roverloop::sim::render {
+
+// Unit vector towards the sun (world frame) from its azimuth and elevation.
+Eigen::Vector3f sun_direction(const CameraParams& p);
+
+// An orthographic view from the sun that holds `box`; maps to GL clip space.
+Eigen::Matrix4f sun_view_projection(const Eigen::Vector3f& sun, const Box& box);
+
+// The fraction of a 2x2 texel footprint of the sun's depth map (size x size, row-major) that
+// sees `p` (bilinear percentage-closer filtering, as sampler2DShadow with GL_LINEAR does).
+float sun_sees(const std::vector<float>& depth, int size, const Eigen::Matrix4f& light_vp,
+               const Eigen::Vector3f& p, float bias);
+
+struct LightMap {
+  GLuint texture = 0;  // GL_R8, light_map_px a side over the whole terrain, mip-mapped
+  Eigen::Vector4f xy;  // world xy -> texture coordinates: scale xy, offset xy
+};
+
+// Bakes the light: returns the terrain's light map and writes the rocks' shadow factors into
+// their vertex buffer (the rocks' CPU copy of the vertices is freed). shadow_map_px = 0: no
+// shadows, Lambert only. Leaves the light map bound to GL_TEXTURE0.
+LightMap bake_light(const CameraParams& p, const World& world, SceneGeometry& scene);
+
+}  // namespace roverloop::sim::render
