@@ -65,7 +65,7 @@ void SensorModel::expose(const T* colour, int channels, CameraImage& out) {
         q[k] = static_cast<int>(std::clamp(v, 0.f, 255.f) + 0.5f);
         dst[3 * c + k] = static_cast<unsigned char>(q[k]);
       }
-      // ITU-R BT.601 luma in 14-bit fixed point, as cv::COLOR_RGB2GRAY
+      // ITU-R BT.601 luma in 14-bit fixed point, the weights of cv::COLOR_RGB2GRAY
       grey[c] = static_cast<unsigned char>((4899 * q[0] + 9617 * q[1] + 1868 * q[2] + 8192) >> 14);
     }
   }

@@ -29,6 +29,8 @@ roverloop_test(stats_test SOURCES tools/stats_test.cc ${PROJECT_SOURCE_DIR}/tool
                LIBS roverloop::io)
 roverloop_test(sim_test SOURCES sim/world_test.cc sim/rock_field_test.cc sim/scenario_file_test.cc
                LIBS roverloop::sim)
+roverloop_test(camera_model_test SOURCES sim/camera_model_test.cc sim/sensor_model_test.cc
+               LIBS roverloop::sim)
 roverloop_test(renderer_test SOURCES sim/renderer_test.cc sim/camera_band_limit_test.cc
                sim/scorecard_test.cc LIBS roverloop::sim)
 roverloop_test(episode_test SOURCES sim/episode_test.cc LIBS roverloop::sim LABEL scenario)

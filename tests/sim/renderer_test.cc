@@ -127,6 +127,31 @@ struct FramePair {
   }
 };
 
+TEST(Renderer, CaptureBlursOverThePhysicsTicksOfTheExposure) {
+  WorldScenario s = textured();
+  s.camera.motion_blur_subframes = 4;
+  s.camera.exposure_ms = 25;  // 6 ticks at 240 Hz
+  s.physics.rate_hz = 240;
+  World w(s);
+  Renderer r(s.camera, w, 1);
+  const Eigen::Isometry3d X_BC = camera_in_body(s.camera);
+  auto pose = [&](int k) { return w.rover().X_WB * Eigen::Translation3d(0.01 * k, 0, 0); };
+  CameraImage first, sharp, captured, expected;
+  r.capture(pose(0), first, Renderer::Outputs::kColour);  // no history yet: no blur
+  const Renderer::View v0{pose(0) * X_BC, pose(0)};
+  r.render(v0, v0, sharp, Renderer::Outputs::kColour);
+  EXPECT_EQ(cv::norm(first.rgb, sharp.rgb, cv::NORM_INF), 0.0);
+  for (int k = 1; k <= 10; ++k) r.advance(pose(k));
+  r.capture(pose(10), captured, Renderer::Outputs::kColour);
+  // the shutter opened at the oldest of the last 6 ticks' poses, 5 ticks before it closed
+  r.render({pose(5) * X_BC, pose(5)}, {pose(10) * X_BC, pose(10)}, expected,
+           Renderer::Outputs::kColour);
+  EXPECT_EQ(cv::norm(captured.rgb, expected.rgb, cv::NORM_INF), 0.0);
+  r.render({pose(4) * X_BC, pose(4)}, {pose(10) * X_BC, pose(10)}, expected,
+           Renderer::Outputs::kColour);
+  EXPECT_GT(cv::norm(captured.rgb, expected.rgb, cv::NORM_INF), 0.0) << "a tick longer differs";
+}
+
 TEST(GroundTruth, WarpingTheNextFrameBackWithTheFlowReproducesTheFrame) {
   // forward 4 cm and a 1-degree turn to the left: a frame of driving while steering
   const FramePair pair(Eigen::Translation3d(0.04, 0, 0) *
