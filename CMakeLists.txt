@@ -34,6 +34,7 @@ function(roverloop_options target)
   endif()
 endfunction()
 
+add_subdirectory(config)
 add_subdirectory(nav)
 add_subdirectory(sim)
 add_subdirectory(tools)

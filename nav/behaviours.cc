@@ -28,12 +28,16 @@ Command heading_command(const HeadingParams& p, double heading_rad, double forwa
 }
 
 void check(const AvoidParams& p, const std::string& prefix) {
-  check_ranges(p, prefix);
+  config::check_ranges(p, prefix);
+  check_rules(p, prefix);
+}
+
+void check_rules(const AvoidParams& p, const std::string& prefix) {
   if (p.roi_top >= p.roi_bottom)
     throw std::invalid_argument(prefix + ".roi_top must be smaller than " + prefix + ".roi_bottom");
 }
 
-ObstacleAvoidance::ObstacleAvoidance(const AvoidParams& p) : p_(p) { check(p_); }
+ObstacleAvoidance::ObstacleAvoidance(const AvoidParams& p) : p_(p) {}
 
 void ObstacleAvoidance::update(const std::vector<ClusterView>& clusters, int height,
                                AvoidState& s) const {
@@ -73,7 +77,7 @@ Command ObstacleAvoidance::command(const AvoidState& s) const {
   return {p_.forward, p_.turn * s.direction};
 }
 
-TargetTracking::TargetTracking(const TargetParams& p) : p_(p) { check_ranges(p_, "target"); }
+TargetTracking::TargetTracking(const TargetParams& p) : p_(p) {}
 
 void TargetTracking::update(const std::vector<FlowVector>& flow, const FoeResult& foe, double ref_x,
                             double dt_s, const cv::Size& image, TargetState& s) const {

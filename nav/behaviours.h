@@ -7,7 +7,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "nav/fields.h"
+#include "config/fields.h"
 #include "nav/foe.h"
 #include "nav/ttc.h"
 
@@ -81,8 +81,6 @@ void visit_fields(TargetParams& p, V& v) {
           p.edge_margin_px);
 }
 
-// Throws std::invalid_argument naming the field when a value is out of range or
-// roi_top >= roi_bottom.
 // Heading hold: an extension of the paper (which has only obstacle avoidance and target
 // tracking). With a compass or sun-sensor heading on the frame, the lowest-priority behaviour
 // steers back to a goal heading when neither of the paper's behaviours is active.
@@ -112,7 +110,11 @@ void visit_fields(HeadingParams& p, V& v) {
 // The heading-hold command for a measured heading (rad); forward is the cruise command.
 Command heading_command(const HeadingParams& p, double heading_rad, double forward);
 
+// Throws std::invalid_argument naming the field when a value is out of range or
+// roi_top >= roi_bottom. check_rules: the roi order only (for a caller that has checked the
+// ranges).
 void check(const AvoidParams& p, const std::string& prefix = "avoid");
+void check_rules(const AvoidParams& p, const std::string& prefix);
 
 // Per-cluster facts the avoidance behaviour reads.
 struct ClusterView {
@@ -134,6 +136,7 @@ struct AvoidState {
 
 class ObstacleAvoidance {
  public:
+  // The parameters must pass check(p) (the navigator checks all of its parameters once).
   explicit ObstacleAvoidance(const AvoidParams& p);
   // Updates the state from this frame's clusters; `height` is the image height.
   void update(const std::vector<ClusterView>& clusters, int height, AvoidState& state) const;
@@ -162,6 +165,8 @@ struct TargetState {
 
 class TargetTracking {
  public:
+  // The parameters must pass config::check_ranges(p, "target") (the navigator checks all of its
+  // parameters once).
   explicit TargetTracking(const TargetParams& p);
   // After the target point was tracked to `state.position` (or failed: `tracked` false),
   // measures its TTC from the expansion of nearby flow, or from the FOE, and sets `reached`.

@@ -4,7 +4,7 @@
 
 namespace roverloop::nav {
 
-Clusterer::Clusterer(const ClusterParams& params) : p_(params) { check_ranges(p_, "clusters"); }
+Clusterer::Clusterer(const ClusterParams& params) : p_(params) {}
 
 void Clusterer::reserve(size_t points, size_t k, ClusterResult& out) {
   nearest_d2_.reserve(points);

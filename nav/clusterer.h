@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "nav/fields.h"
+#include "config/fields.h"
 
 namespace roverloop::nav {
 
@@ -36,6 +36,8 @@ struct ClusterResult {
 
 class Clusterer {
  public:
+  // The parameters must pass config::check_ranges(params, "clusters") (the navigator checks all of
+  // its parameters once).
   explicit Clusterer(const ClusterParams& params);
 
   // Groups `points` into min(k, points.size()) clusters. `rng` supplies the first centroid.

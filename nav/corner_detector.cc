@@ -6,13 +6,17 @@
 namespace roverloop::nav {
 
 void check(const CornerParams& p, const std::string& prefix) {
-  check_ranges(p, prefix);
+  config::check_ranges(p, prefix);
+  check_rules(p, prefix);
+}
+
+void check_rules(const CornerParams& p, const std::string& prefix) {
   if (p.window_px % 2 == 0)
     throw std::invalid_argument(prefix + ".window_px = " + std::to_string(p.window_px) +
                                 " must be odd");
 }
 
-CornerDetector::CornerDetector(const CornerParams& params) : p_(params) { check(p_); }
+CornerDetector::CornerDetector(const CornerParams& params) : p_(params) {}
 
 void CornerDetector::reserve(size_t max_new, CornerResult& out) {
   out.corners.reserve(max_new);

@@ -10,7 +10,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "nav/fields.h"
+#include "config/fields.h"
 
 namespace roverloop::nav {
 
@@ -38,8 +38,10 @@ void visit_fields(CornerParams& p, V& v) {
   v.field({"border_px", 1, 64, "px", "margin kept free of corners"}, p.border_px);
 }
 
-// Throws std::invalid_argument naming the field when a value is out of range.
+// Throws std::invalid_argument naming the field when a value is out of range or window_px is
+// even. check_rules: the even window only (for a caller that has checked the ranges).
 void check(const CornerParams& p, const std::string& prefix = "corners");
+void check_rules(const CornerParams& p, const std::string& prefix);
 
 struct CornerResult {
   std::vector<cv::Point2f> corners;  // strongest first
@@ -50,6 +52,7 @@ struct CornerResult {
 
 class CornerDetector {
  public:
+  // The parameters must pass check(params) (the navigator checks all of its parameters once).
   explicit CornerDetector(const CornerParams& params);
 
   // Detects corners in an 8-bit grayscale image. Corners closer than min_distance_px to any

@@ -20,7 +20,7 @@ const char* to_string(FoeStatus s) {
   return "?";
 }
 
-FoeEstimator::FoeEstimator(const FoeParams& params) : p_(params) { check_ranges(p_, "foe"); }
+FoeEstimator::FoeEstimator(const FoeParams& params) : p_(params) {}
 
 void FoeEstimator::reserve(size_t n) {
   rows_.reserve(n);

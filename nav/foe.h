@@ -11,7 +11,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "nav/fields.h"
+#include "config/fields.h"
 
 namespace roverloop::nav {
 
@@ -58,6 +58,8 @@ struct FlowVector {
 
 class FoeEstimator {
  public:
+  // The parameters must pass config::check_ranges(params, "foe") (the navigator checks all of its
+  // parameters once).
   explicit FoeEstimator(const FoeParams& params);
   void estimate(const std::vector<FlowVector>& flow, FoeResult& out);
   void reserve(size_t vectors);  // later calls with at most this many vectors allocate nothing

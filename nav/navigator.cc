@@ -7,10 +7,10 @@
 namespace roverloop::nav {
 
 void check(const NavParams& p, const std::string& prefix) {
-  check_ranges(p, prefix);
-  check(p.corners, prefix + ".corners");
-  check(p.lk, prefix + ".lk");
-  check(p.avoid, prefix + ".avoid");
+  config::check_ranges(p, prefix);  // every field, the stages' groups included, once
+  check_rules(p.corners, prefix + ".corners");
+  check_rules(p.lk, prefix + ".lk");
+  check_rules(p.avoid, prefix + ".avoid");
 }
 
 static NavParams checked(const NavParams& p) {

@@ -10,10 +10,10 @@
 #include <random>
 #include <vector>
 
+#include "config/fields.h"
 #include "nav/behaviours.h"
 #include "nav/clusterer.h"
 #include "nav/corner_detector.h"
-#include "nav/fields.h"
 #include "nav/foe.h"
 #include "nav/pyramid_lk.h"
 #include "nav/ttc.h"

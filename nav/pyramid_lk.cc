@@ -5,7 +5,11 @@
 namespace roverloop::nav {
 
 void check(const LkParams& p, const std::string& prefix) {
-  check_ranges(p, prefix);
+  config::check_ranges(p, prefix);
+  check_rules(p, prefix);
+}
+
+void check_rules(const LkParams& p, const std::string& prefix) {
   if (p.window_px % 2 == 0)
     throw std::invalid_argument(prefix + ".window_px = " + std::to_string(p.window_px) +
                                 " must be odd");
@@ -124,7 +128,7 @@ void Pyramid::build(const cv::Mat& gray8, int max_level) {
   for (int l = 0; l < levels; ++l) scharr(img_[l], gx_[l], gy_[l]);
 }
 
-PyramidLk::PyramidLk(const LkParams& params) : p_(params) { check(p_); }
+PyramidLk::PyramidLk(const LkParams& params) : p_(params) {}
 
 void PyramidLk::track(const Pyramid& prev, const Pyramid& cur, const std::vector<cv::Point2f>& from,
                       std::vector<cv::Point2f>& to, std::vector<TrackStatus>& status,

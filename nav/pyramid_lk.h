@@ -8,7 +8,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "nav/fields.h"
+#include "config/fields.h"
 
 namespace roverloop::nav {
 
@@ -33,7 +33,10 @@ void visit_fields(LkParams& p, V& v) {
           p.max_error);
 }
 
+// Throws std::invalid_argument naming the field when a value is out of range or window_px is
+// even. check_rules: the even window only (for a caller that has checked the ranges).
 void check(const LkParams& p, const std::string& prefix = "lk");
+void check_rules(const LkParams& p, const std::string& prefix);
 
 // An image pyramid with Scharr gradients at every level. Every level is stored with a
 // mirrored border of kPad pixels, so windows near the edge need no special case; pixel (x, y)
@@ -61,6 +64,7 @@ const char* to_string(TrackStatus s);
 
 class PyramidLk {
  public:
+  // The parameters must pass check(params) (the navigator checks all of its parameters once).
   explicit PyramidLk(const LkParams& params);
 
   // Tracks `from` (positions in `prev`, full-resolution pixels) into `cur`. `to` receives the

@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "nav/fields.h"
+#include "config/fields.h"
 #include "nav/foe.h"
 
 namespace roverloop::nav {

@@ -43,8 +43,10 @@ target_include_directories(roverloop_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(roverloop_sim SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 target_link_libraries(roverloop_sim PUBLIC ${BULLET_LIBRARIES} assimp::assimp yaml-cpp
-                                           roverloop::nav opencv_core opencv_imgproc opencv_video Eigen3::Eigen ${OSMESA_LIBRARY})
-# roverloop::nav: its field lists are the parameter mechanism; the navigator itself is used only
-# by the closed-loop runner (episode.cc, scenario.h)
+                                           roverloop::config roverloop::nav opencv_core
+                                           opencv_imgproc opencv_video Eigen3::Eigen
+                                           ${OSMESA_LIBRARY})
+# roverloop::config: the parameter machinery; roverloop::nav: the navigator, used by the
+# closed-loop runner (episode.cc, scenario.h), whose parameters are part of a scenario
 target_compile_definitions(roverloop_sim PRIVATE ROVERLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 roverloop_options(roverloop_sim)

@@ -1,7 +1,7 @@
 // The rover's webcam (DOMAIN.md sections 3 and 4): mount, optics, sun, haze and sensor noise.
 #pragma once
 
-#include "nav/fields.h"
+#include "config/fields.h"
 
 namespace roverloop::sim {
 

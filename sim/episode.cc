@@ -12,9 +12,9 @@ namespace roverloop::sim {
 void check(const Scenario& s, bool episode) {
   check(static_cast<const WorldScenario&>(s));
   nav::check(s.nav, "nav");
-  nav::check_ranges(s.goal, "goal");
-  nav::check_ranges(s.limits, "limits");
-  nav::check_ranges(s.loop, "loop");
+  config::check_ranges(s.goal, "goal");
+  config::check_ranges(s.limits, "limits");
+  config::check_ranges(s.loop, "loop");
   if (!episode) return;
   const std::string& k = s.goal.kind;
   if (k.empty())

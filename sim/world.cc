@@ -10,7 +10,7 @@
 namespace roverloop::sim {
 
 void check(const WorldScenario& s) {
-  nav::check_ranges(s, "");
+  config::check_ranges(s, "");
   auto fail = [](const std::string& m) { throw std::invalid_argument(m); };
   const RockParams& r = s.world.rocks;
   if (r.d_min_m >= r.d_max_m) fail("world.rocks.d_min_m must be smaller than world.rocks.d_max_m");

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "nav/fields.h"
+#include "config/fields.h"
 #include "sim/camera_params.h"
 
 namespace roverloop::sim {

@@ -1,4 +1,4 @@
-// Reading and writing parameter structs (their visit_fields lists, nav/fields.h) as YAML.
+// Reading and writing parameter structs (their visit_fields lists, config/fields.h) as YAML.
 // The reader is strict: a key that is not a field, a value of the wrong type and a value out of
 // range are errors naming the file, line, key and the allowed range.
 #pragma once
@@ -11,7 +11,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "nav/fields.h"
+#include "config/fields.h"
 
 namespace roverloop::sim {
 
@@ -30,7 +30,7 @@ class YamlReader {
       : node_(node), file_(std::move(file)), prefix_(std::move(prefix)) {}
 
   template <class T>
-  void field(const nav::FieldSpec& s, T& value) {
+  void field(const config::FieldSpec& s, T& value) {
     const YAML::Node n = child(s.name);
     if (!n) return;  // keeps the struct's documented default
     if (!n.IsScalar()) fail(n, s.name, "must be a single value");
@@ -54,15 +54,7 @@ class YamlReader {
       if constexpr (std::is_integral_v<T>)
         if (v != static_cast<double>(static_cast<long long>(v)))
           fail(n, s.name, "must be a whole number, got " + n.Scalar());
-      nav::RangeChecker check("");
-      try {
-        check.field(s, v);
-      } catch (const std::invalid_argument&) {
-        std::ostringstream os;
-        os << "= " << n.Scalar() << " is out of range: allowed " << s.min << " .. " << s.max;
-        if (*s.unit) os << " " << s.unit;
-        fail(n, s.name, os.str());
-      }
+      if (!config::in_range(s, v)) fail(n, s.name, "= " + n.Scalar() + " " + config::range_rule(s));
       value = static_cast<T>(v);
     }
   }
@@ -119,7 +111,7 @@ class YamlWriter {
  public:
   explicit YamlWriter(YAML::Emitter& out) : out_(out) {}
   template <class T>
-  void field(const nav::FieldSpec& s, const T& value) {
+  void field(const config::FieldSpec& s, const T& value) {
     out_ << YAML::Key << s.name << YAML::Value;
     if constexpr (std::is_same_v<T, bool>)
       out_ << (value ? "true" : "false");

@@ -87,14 +87,15 @@ TEST(CornerDetector, UniformAndBlackImagesGiveNoCorners) {
   EXPECT_TRUE(r.corners.empty());
 }
 
-TEST(CornerDetector, RejectsBadParameters) {
+TEST(CornerDetector, ItsCheckRejectsBadParametersByName) {
   CornerParams p;
+  EXPECT_NO_THROW(check(p));
   p.window_px = 4;
-  EXPECT_THROW(CornerDetector{p}, std::invalid_argument);
+  EXPECT_THROW(check(p), std::invalid_argument);
   p = CornerParams{};
   p.quality_level = 2.0;
   try {
-    CornerDetector det(p);
+    check(p);
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("corners.quality_level"), std::string::npos) << e.what();

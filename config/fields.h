@@ -6,7 +6,12 @@
 // that calls `v.field(FieldSpec{...}, p.member)` for each scalar member,
 // `v.group("name", p.sub)` for each nested struct and `v.list("name", p.items)` for a
 // std::vector of structs. Visitors live with their users (the YAML
-// loader is in sim/); this header depends on nothing.
+// loader is in sim/); this header depends on nothing, so that nav/ and sim/ both use it and nav/
+// still links no sim code.
+//
+// Where ranges are checked: the YAML reader checks each value it reads (naming file and line);
+// each struct's check() walks its whole field list once (nested groups included) and adds the
+// cross-field rules; the navigator checks its parameters once, and its stages trust them.
 #pragma once
 
 #include <cmath>
@@ -16,7 +21,7 @@
 #include <type_traits>
 #include <vector>
 
-namespace roverloop::nav {
+namespace roverloop::config {
 
 struct FieldSpec {
   const char* name;
@@ -25,6 +30,18 @@ struct FieldSpec {
   const char* unit;  // "" when dimensionless
   const char* doc;
 };
+
+// The range rule of a numeric field: finite and within [min, max].
+inline bool in_range(const FieldSpec& s, double v) {
+  return std::isfinite(v) && v >= s.min && v <= s.max;
+}
+// What an out-of-range value is told: "is out of range: allowed 0 .. 1 m".
+inline std::string range_rule(const FieldSpec& s) {
+  std::ostringstream os;
+  os << "is out of range: allowed " << s.min << " .. " << s.max;
+  if (*s.unit) os << " " << s.unit;
+  return os.str();
+}
 
 // Checks every field against its range; throws std::invalid_argument naming the dotted path,
 // the value and the rule. `prefix` is the dotted path of `p` (e.g. "nav.corners").
@@ -38,11 +55,9 @@ class RangeChecker {
       return;
     } else {
       const double v = static_cast<double>(value);
-      if (!std::isfinite(v) || v < s.min || v > s.max) {
+      if (!in_range(s, v)) {
         std::ostringstream os;
-        os << path(s.name) << " = " << v << " is out of range: allowed " << s.min << " .. "
-           << s.max;
-        if (*s.unit) os << " " << s.unit;
+        os << path(s.name) << " = " << v << " " << range_rule(s);
         throw std::invalid_argument(os.str());
       }
     }
@@ -77,4 +92,4 @@ void check_ranges(const P& p, const std::string& prefix) {
   visit_fields(copy, checker);
 }
 
-}  // namespace roverloop::nav
+}  // namespace roverloop::config
