@@ -24,7 +24,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 # Options for every target of ours: warnings as errors, and no floating-point contraction
-# (FMA changes Bullet trajectories within ~30 steps, ../shared/MEASURED.md), no -ffast-math.
+# (FMA changes Bullet trajectories within ~30 steps, docs/measured.md section 2), no -ffast-math.
 function(roverloop_options target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -ffp-contract=off)
   if(ROVERLOOP_SANITIZE)

@@ -5,7 +5,7 @@
 //   a = -v / n,  b = u / n,  c = (u y - v x) / n,   [a b] . FOE = c,
 // so each residual is the point-to-line distance in pixels. The paper's printed eq. 4
 // (a = -y/n, b = -x/n) is a misprint: it returns the wrong point on exact radial flow
-// (../shared/DOMAIN.md section 6). Outliers are trimmed by iterated refits.
+// (docs/domain.md section 6). Outliers are trimmed by iterated refits.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -16,7 +16,8 @@
 namespace roverloop::nav {
 
 struct FoeParams {
-  double min_flow_px = 0.3;        // shorter vectors carry no direction; DOMAIN.md: ~0.3 px
+  // shorter vectors carry no direction (docs/domain.md section 6: ~0.3 px)
+  double min_flow_px = 0.3;
   int min_vectors = 6;             // fewer usable vectors: degenerate
   double min_conditioning = 0.02;  // smaller / larger eigenvalue of A^T A below this: the lines
                                    // are near-parallel (pure rotation or sideways motion)

@@ -25,7 +25,7 @@ namespace roverloop::nav {
 // see only the flow of the translation. Needs the camera's pinhole intrinsics.
 struct DerotateParams {
   bool enabled = false;                 // the paper does not de-rotate
-  double fx_px = 377.5, fy_px = 377.5;  // DOMAIN.md 4: the webcam proposal
+  double fx_px = 377.5, fy_px = 377.5;  // docs/domain.md section 4: the webcam proposal
   double cx_px = 175.5, cy_px = 139.5;
 };
 template <class V>

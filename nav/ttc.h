@@ -12,11 +12,12 @@
 namespace roverloop::nav {
 
 struct TtcParams {
-  double min_foe_distance_px = 8.0;  // features nearer the FOE get no TTC (DOMAIN.md section 6)
-  int min_cluster_features = 3;      // a cluster's TTC needs this many features with a TTC
-  double max_ttc_s = 1000.0;         // larger values are clamped (a feature at infinity)
-  bool cluster_median = true;        // a cluster's TTC is the median of its features (robust
-                                     // near the FOE, DOMAIN.md section 6); false: the paper's mean
+  // features nearer the FOE get no TTC (docs/domain.md section 6: unreliable there)
+  double min_foe_distance_px = 8.0;
+  int min_cluster_features = 3;  // a cluster's TTC needs this many features with a TTC
+  double max_ttc_s = 1000.0;     // larger values are clamped (a feature at infinity)
+  bool cluster_median = true;    // a cluster's TTC is the median of its features (robust
+                                 // near the FOE, docs/domain.md section 6); false: the paper's mean
 };
 
 template <class V>

@@ -1,4 +1,4 @@
-// The rover's webcam (DOMAIN.md sections 3 and 4): mount, optics, sun, haze and sensor noise.
+// The rover's webcam (docs/domain.md sections 3 and 4): mount, optics, sun, haze and sensor noise.
 #pragma once
 
 #include "config/fields.h"
@@ -7,14 +7,15 @@ namespace roverloop::sim {
 
 struct CameraParams {
   int width_px = 352, height_px = 280;  // the paper's webcam
-  double hfov_deg = 50.0;               // DOMAIN.md 4: fx = fy ~377 px at 352 px
+  double hfov_deg = 50.0;               // docs/domain.md section 4: fx = fy ~377 px at 352 px
   double fps = 7.0;                     // the paper's measured rate
   double mount_x_m = 0.13, mount_y_m = 0.0, mount_z_m = 0.16;  // in the chassis frame (centre)
   double tilt_deg = 12.0;                                      // down from the chassis x axis
   double sun_azimuth_deg = 135.0;                              // from +x, counter-clockwise
   double sun_elevation_deg = 35.0;
-  double haze_optical_depth = 0.5;  // DOMAIN.md 3: 0.3-1; extinction exp(-tau d / 100 m)
-  double read_noise_grey = 1.5;     // Gaussian read noise, grey levels (seeded)
+  // dust: extinction exp(-tau d / 100 m), tau 0.3-1 (docs/domain.md section 3)
+  double haze_optical_depth = 0.5;
+  double read_noise_grey = 1.5;  // Gaussian read noise, grey levels (seeded)
   double near_m = 0.05, far_m = 60.0;
   // sensor model
   double gain = 1.0;               // exposure x gain on the rendered radiance

@@ -1,4 +1,4 @@
-// The rock field: sizes from the Golombek–Rapp model (DOMAIN.md section 1) with total cover k,
+// The rock field: sizes from the Golombek–Rapp model (docs/domain.md section 1) with total cover k,
 // a Poisson count between d_min and d_max, uniform positions (optionally with a hard-core
 // spacing), height/diameter and burial as parameters, plus explicit rocks. Each rock is an
 // irregular convex polyhedron: angular (few, strongly perturbed vertices) or rounded.

@@ -1,13 +1,13 @@
 // The tracked rover: one chassis rigid body and two tracks, each a row of ray-cast contacts.
 //
-// Why this model: full shoe-by-shoe tracks cost ~100 bodies per track (DOMAIN.md 5), too slow
-// for sweeps. Each contact instead carries a spring-damper normal force, a longitudinal thrust
-// from Wong's closed form of the Janosi–Hanamoto shear law at the contact's slip,
+// Why this model: full shoe-by-shoe tracks cost ~100 bodies per track (docs/domain.md section 5),
+// too slow for sweeps. Each contact instead carries a spring-damper normal force, a longitudinal
+// thrust from Wong's closed form of the Janosi–Hanamoto shear law at the contact's slip,
 //   F(i) = (A c + W tan phi) [1 - K / (i L) (1 - exp(-i L / K))],
 // and Coulomb lateral friction (regularised at low sliding speed). Skid steering then emerges:
 // turning in place drags the front and rear contacts sideways, the lateral friction resists,
 // the tracks slip, and the yaw rate falls short of the no-slip (v_R - v_L) / B by a factor chi
-// (DOMAIN.md 5: chi ~1.2-2 on firm soil), which the tests measure.
+// (docs/domain.md section 5: chi ~1.2-2 on firm soil), which the tests measure.
 #pragma once
 
 #include <btBulletDynamicsCommon.h>
@@ -59,8 +59,13 @@ class Rover {
   std::unique_ptr<btDefaultMotionState> motion_;
   std::unique_ptr<btRigidBody> body_;
   std::mt19937_64 noise_;
-  double cmd_l_ = 0, cmd_r_ = 0;
-  double k_, c_, d_rest_, ray_len_, origin_z_;
+  double cmd_l_ = 0, cmd_r_ = 0;  // belt speed set-points, m/s
+  // the contact springs, each of the 2 x contacts_per_track
+  double k_;         // stiffness, N/m
+  double c_;         // damping, N s/m
+  double d_rest_;    // m: free length along the ray; the force is k_ (d_rest_ - hit distance)
+  double ray_len_;   // m: length cast (d_rest_ plus the droop); no contact beyond it
+  double origin_z_;  // m: height of the ray origins in the body frame (just above the belly)
   RoverState s_;
   std::deque<std::pair<double, Eigen::Vector2d>> history_;  // (time, position) for stuck
 };

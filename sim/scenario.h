@@ -1,6 +1,6 @@
-// One whole episode as a scenario file describes it: the world issue's sections (world, rover,
-// physics, camera) plus the navigator's parameters, the goal, the limits, the closed loop's
-// timing and the expected outcome for regression. This is the closed-loop runner's own type,
+// One whole episode as a scenario file describes it: the world's sections (world, rover,
+// physics, camera; WorldScenario) plus the navigator's parameters, the goal, the limits, the closed
+// loop's timing and the expected outcome for regression. This is the closed-loop runner's own type,
 // the one place where sim/ uses nav/.
 #pragma once
 

@@ -1,6 +1,6 @@
 // The ground: a heightfield generated from the scenario's seed — fractional-Brownian relief
 // scaled to an RMS slope at a 1 m baseline, optional bowl craters with rims, an optional
-// constant incline (DOMAIN.md section 2). z is up; the grid is centred on the origin.
+// constant incline (docs/domain.md section 2). z is up; the grid is centred on the origin.
 #pragma once
 
 #include <cstdint>

@@ -169,8 +169,7 @@ void World::step() {
       if (pt.getDistance() > 0.002f) continue;
       const btVector3 p = pt.getPositionWorldOnA();
       const Rock& r = rocks_[rock->getUserIndex() - 1];
-      contacts_.push_back(
-          {r.id, Eigen::Vector3d(p.x(), p.y(), p.z()), pt.getAppliedImpulse(), r.height_m});
+      contacts_.push_back({r.id, Eigen::Vector3d(p.x(), p.y(), p.z()), r.height_m});
     }
   }
 }

@@ -21,7 +21,6 @@ namespace roverloop::sim {
 struct ContactEvent {
   int rock_id = 0;
   Eigen::Vector3d position;  // world
-  double impulse_ns = 0.0;   // normal impulse this tick
   double rock_height_m = 0.0;
 };
 
@@ -38,7 +37,6 @@ class World {
   void set_tracks(double left_mps, double right_mps) { rover_->command(left_mps, right_mps); }
   void step();  // one physics tick of 1 / rate_hz
 
-  int64_t tick() const { return tick_; }
   double dt() const { return dt_; }
   double time_s() const { return static_cast<double>(tick_) * dt_; }
   const RoverState& rover() const { return rover_->state(); }

@@ -1,6 +1,6 @@
 // Parameters of the simulated world and rover: plain structs with documented defaults (units in
 // the names), each with one field list (visit_fields) for the scenario loader, --set overrides,
-// --dump-config and validation. Sources of the defaults: ../shared/DOMAIN.md (sections cited).
+// --dump-config and validation. Sources of the defaults: docs/domain.md (sections cited).
 #pragma once
 
 #include <string>
@@ -12,7 +12,8 @@
 namespace roverloop::sim {
 
 struct CraterParams {
-  double density_per_m2 = 0.0;  // n1 of N(>D) = n1 D^-2 (DOMAIN.md 2: 0.002-0.008); 0 = none
+  // n1 of N(>D) = n1 D^-2 (docs/domain.md section 2: 0.002-0.008); 0 = none
+  double density_per_m2 = 0.0;
   double d_min_m = 1.0;
   double d_max_m = 6.0;
   double depth_ratio = 0.1;  // depth / D (fresh 0.2, degraded 0.05)
@@ -31,8 +32,8 @@ void visit_fields(CraterParams& p, V& v) {
 struct TerrainParams {
   double size_m = 30.0;            // square side, centred on the origin
   double spacing_m = 0.1;          // heightfield grid spacing
-  double hurst = 0.7;              // fractional-Brownian Hurst exponent (DOMAIN.md 2: 0.5-0.8)
-  double rms_slope_deg = 5.0;      // RMS slope at a 1 m baseline (DOMAIN.md 2: ~5 deg)
+  double hurst = 0.7;              // fBm Hurst exponent (docs/domain.md section 2: 0.5-0.8)
+  double rms_slope_deg = 5.0;      // RMS slope at a 1 m baseline (docs/domain.md section 2: ~5 deg)
   double slope_deg = 0.0;          // constant incline, rising along slope_azimuth_deg
   double slope_azimuth_deg = 0.0;  // 0 = rising along +x (ahead of the default start)
   CraterParams craters;
@@ -66,11 +67,12 @@ void visit_fields(ExplicitRock& p, V& v) {
 }
 
 struct RockParams {
-  bool random = true;             // draw a Golombek–Rapp field (false: explicit rocks only)
-  double k = 0.05;                // total rock cover (DOMAIN.md 1; Spirit/Gusev ~0.05)
-  double d_min_m = 0.1;           // smallest diameter drawn
-  double d_max_m = 1.5;           // largest diameter drawn
-  double height_ratio_min = 0.3;  // height / diameter, uniform in [min, max] (DOMAIN.md 1)
+  bool random = true;    // draw a Golombek–Rapp field (false: explicit rocks only)
+  double k = 0.05;       // total rock cover (docs/domain.md section 1; Spirit/Gusev ~0.05)
+  double d_min_m = 0.1;  // smallest diameter drawn
+  double d_max_m = 1.5;  // largest diameter drawn
+  // height / diameter, uniform in [min, max] (docs/domain.md section 1)
+  double height_ratio_min = 0.3;
   double height_ratio_max = 0.6;
   double burial_max = 0.2;         // buried fraction of the height, uniform in [0, max]
   double angular_fraction = 0.33;  // share of angular rocks (DiMaggio et al.)
@@ -99,7 +101,7 @@ void visit_fields(RockParams& p, V& v) {
 }
 
 struct WorldParams {
-  double gravity_mps2 = 3.71;  // Mars (DOMAIN.md 2)
+  double gravity_mps2 = 3.71;  // Mars (docs/domain.md section 2)
   TerrainParams terrain;
   RockParams rocks;
 };
@@ -110,11 +112,12 @@ void visit_fields(WorldParams& p, V& v) {
   v.group("rocks", p.rocks);
 }
 
-// Track–soil interaction (DOMAIN.md 5): Janosi–Hanamoto shear, Wong's closed form per contact.
+// Track–soil interaction: Janosi–Hanamoto shear, Wong's closed form per contact (docs/domain.md
+// section 5).
 struct TractionParams {
-  double friction = 0.70;          // tan(phi) of the soil, phi ~35 deg (DOMAIN.md 2)
+  double friction = 0.70;          // tan(phi) of the soil, phi ~35 deg (docs/domain.md section 2)
   double cohesion_pa = 0.0;        // c; regolith 0-2 kPa
-  double shear_modulus_m = 0.025;  // K of Janosi-Hanamoto (DOMAIN.md 5: 0.5-2.5 cm)
+  double shear_modulus_m = 0.025;  // K of Janosi-Hanamoto (docs/domain.md section 5: 0.5-2.5 cm)
   double lateral_friction = 0.6;   // Coulomb coefficient across the track (turning resistance)
   double slip_ref_mps = 0.2;       // slip is (v_belt - v_ground) / max(|v_belt|, slip_ref)
   double lateral_ref_mps = 0.05;   // lateral friction is regularised below this sliding speed
@@ -142,13 +145,13 @@ void visit_fields(StartPose& p, V& v) {
 }
 
 struct RoverParams {
-  double mass_kg = 5.0;    // DOMAIN.md 5: small lab rover
+  double mass_kg = 5.0;    // docs/domain.md section 5: small lab rover
   double length_m = 0.40;  // track contact length
   double gauge_m = 0.28;   // track centre distance B
   double track_width_m = 0.05;
   double body_height_m = 0.10;
   double clearance_m = 0.08;        // belly above the ground at rest (tracks ~0.1 m tall)
-  double max_speed_mps = 0.2;       // belt speed limit (DOMAIN.md 5: 0.1-0.3 m/s)
+  double max_speed_mps = 0.2;       // belt speed limit (docs/domain.md section 5: 0.1-0.3 m/s)
   double max_accel_mps2 = 0.5;      // belt acceleration limit
   int contacts_per_track = 5;       // ray contacts along each track
   double suspension_hz = 12.0;      // natural frequency of the contact springs
@@ -202,7 +205,8 @@ void visit_fields(PhysicsParams& p, V& v) {
   v.field({"settle_s", 0, 10, "s", "settling time before the clock starts"}, p.settle_s);
 }
 
-// What the world issue's part of a scenario file holds.
+// The part of a scenario file that builds a World (and its camera): the world, the rover, the
+// physics and the camera, with the one seed.
 struct WorldScenario {
   std::string name;
   int seed = 0;  // the one seed: every generator of the world and rover derives from it

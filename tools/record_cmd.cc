@@ -46,7 +46,7 @@ std::vector<std::string> parse_values(const std::string& opt, const std::string&
 }
 
 std::vector<std::string> preset_overrides(const std::string& p) {
-  if (p.empty() || p == "webcam")  // the paper's webcam (DOMAIN.md 4)
+  if (p.empty() || p == "webcam")  // the paper's webcam (docs/domain.md section 4)
     return p.empty() ? std::vector<std::string>{}
                      : std::vector<std::string>{"camera.width_px=352", "camera.height_px=280",
                                                 "camera.hfov_deg=50", "camera.fps=7"};

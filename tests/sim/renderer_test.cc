@@ -24,7 +24,8 @@ TEST(Renderer, RunsHeadlessAndReportsTheGlImplementation) {
   World w(s);
   Renderer r(s.camera, w, 1);
   EXPECT_NE(r.gl_info().find("Core Profile"), std::string::npos) << r.gl_info();
-  EXPECT_NEAR(r.intrinsics().fx, 377.5, 0.5);  // DOMAIN.md 4: ~377 px for 50 deg at 352 px
+  // docs/domain.md section 4: ~377 px for 50 deg at 352 px
+  EXPECT_NEAR(r.intrinsics().fx, 377.5, 0.5);
 }
 
 TEST(Renderer, ARockProjectsWherePinholeModelSaysWithItsDepth) {
@@ -186,7 +187,8 @@ TEST(GroundTruth, FlowRadiatesFromTheTrueFoeUnderPureForwardMotion) {
   const Intrinsics& K = pair.r.intrinsics();
   const auto foe = foe_truth(K, X1, X2);
   ASSERT_TRUE(foe.has_value());
-  // DOMAIN.md 4: driving along the chassis axis, the FOE sits f tan(tilt) above the centre
+  // driving along the chassis axis, the FOE sits f tan(tilt) above the centre (docs/domain.md
+  // section 4)
   EXPECT_NEAR(foe->x(), K.cx, 0.5);
   EXPECT_NEAR(foe->y(), K.cy - K.fy * std::tan(s.camera.tilt_deg * M_PI / 180), 0.5);
   const FlowTruth f = flow_truth(K, K.rays(), a, X1, b, X2);

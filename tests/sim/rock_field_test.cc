@@ -6,7 +6,7 @@ namespace roverloop::sim {
 namespace {
 
 TEST(GolombekRapp, NumberDensityMatchesTheCheckValues) {
-  // DOMAIN.md section 1
+  // docs/domain.md section 1
   EXPECT_NEAR(gr_number_per_m2(0.05, 0.1), 1.03, 0.01);
   EXPECT_NEAR(gr_number_per_m2(0.05, 0.3), 0.080, 0.001);
   EXPECT_NEAR(gr_number_per_m2(0.16, 0.1), 2.76, 0.01);

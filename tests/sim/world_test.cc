@@ -41,7 +41,7 @@ double measured_chi(double v) {
 
 TEST(Rover, TurningInPlaceFollowsTheSkidSteerRelation) {
   const double chi = measured_chi(0.1);
-  EXPECT_GE(chi, 1.2);  // DOMAIN.md 5: chi ~1.2-2 on firm soil
+  EXPECT_GE(chi, 1.2);  // docs/domain.md section 5: chi ~1.2-2 on firm soil
   EXPECT_LE(chi, 2.0);
   World w(flat());
   run(w, -0.1, 0.1, 3.0);
