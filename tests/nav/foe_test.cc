@@ -44,6 +44,13 @@ TEST(Foe, ThePapersPrintedEquationFourIsAMisprint) {
   const cv::Point2d printed((ata[2] * atc[0] - ata[1] * atc[1]) / det,
                             (ata[0] * atc[1] - ata[1] * atc[0]) / det);
   EXPECT_GT(cv::norm(printed - cv::Point2d(foe)), 20.0);
+  // the estimator's line constraint (a = -v/n, b = u/n) on the same flow finds the FOE
+  FoeEstimator est(FoeParams{});
+  FoeResult r;
+  est.estimate(radial(foe, 0.02f, 60), r);
+  ASSERT_TRUE(r.ok) << to_string(r.status);
+  EXPECT_LT(cv::norm(cv::Point2d(r.foe) - cv::Point2d(foe)), 1e-2);
+  EXPECT_GT(cv::norm(printed - cv::Point2d(r.foe)), 20.0);
 }
 
 TEST(Foe, TrimsBadTracks) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -208,6 +209,87 @@ TEST(Navigator, AWarmNavigatorAllocatesNothing) {
   const long before = g_allocations.load();
   for (int i = 3; i < 30; ++i) nav.step({frames[i], i / 7.0, std::nullopt, std::nullopt});
   EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+// Frames of a camera yawing about its own y axis (down) by `rad_per_frame`, over a far textured
+// view: pure rotation, no translation, so all flow is rotational.
+std::vector<cv::Mat> yawing(double rad_per_frame, int n) {
+  const cv::Mat tex = synth::texture({900, 600}, 3);
+  const double f = 377.0;
+  const cv::Matx33d K(f, 0, 175.5, 0, f, 139.5, 0, 0, 1);
+  const cv::Matx33d K_tex(f, 0, 449.5, 0, f, 299.5, 0, 0, 1);
+  std::vector<cv::Mat> frames;
+  for (int i = 0; i < n; ++i) {
+    const double a = rad_per_frame * i;
+    const cv::Matx33d R(std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a));
+    cv::Mat frame;  // each pixel's ray, turned into the texture camera's frame
+    cv::warpPerspective(tex, frame, cv::Mat(K_tex * R * K.inv()), {352, 280},
+                        cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REFLECT);
+    frames.push_back(frame);
+  }
+  return frames;
+}
+
+double median_flow_px(const Decision& d) {
+  std::vector<double> n;
+  for (const FlowVector& f : d.flow) n.push_back(cv::norm(f.to - f.from));
+  if (n.empty()) return -1;
+  std::nth_element(n.begin(), n.begin() + n.size() / 2, n.end());
+  return n[n.size() / 2];
+}
+
+TEST(Navigator, TheGyroDerotatesFlowToZeroUnderPureRotation) {
+  const double rad = 0.01, fps = 7.0;  // ~3.8 px of flow a frame
+  const auto frames = yawing(rad, 8);
+  NavParams p;
+  p.avoid.ttc_threshold_s = 0.0;  // only measure
+  p.derotate.enabled = true;      // the defaults are this camera's intrinsics
+  Navigator with(p);
+  p.derotate.enabled = false;
+  Navigator without(p);
+  const std::optional<cv::Vec3d> gyro = cv::Vec3d(0, rad * fps, 0);  // about camera y (down)
+  for (int i = 0; i < 8; ++i) {
+    const Decision& a = with.step({frames[i], i / fps, gyro, std::nullopt});
+    const Decision& b = without.step({frames[i], i / fps, gyro, std::nullopt});
+    if (i == 0) continue;
+    ASSERT_GT(a.flow.size(), 50u);
+    EXPECT_NEAR(median_flow_px(b), 377.0 * rad, 0.5) << "frame " << i;
+    EXPECT_LT(median_flow_px(a), 0.2) << "frame " << i;
+    EXPECT_EQ(a.foe.status, FoeStatus::kNoMotion) << "nothing is left to point at an FOE";
+  }
+}
+
+TEST(Navigator, HeadingHoldSteersTheShortWayBackToTheGoalHeading) {
+  const synth::SceneRenderer r(looming(3.0, 0.01));  // a far wall: TTC ~40 s, no threat
+  NavParams p;
+  p.heading.enabled = true;
+  p.heading.goal_deg = -170;
+  p.heading.gain_per_rad = 1.5;
+  p.heading.max_turn = 0.5;
+  p.heading.deadband_deg = 3;
+  Navigator nav(p);
+  const double goal = -170 * M_PI / 180;
+  struct Case {
+    double heading_rad, turn;
+  } cases[] = {
+      {goal + 0.2, -0.3},  // left of the goal (counter-clockwise): turn right
+      {goal - 0.1, 0.15},  // right of it: turn left
+      {goal + 1.0, -0.5},  // far off: the turn limit
+      {goal + 0.02, 0.0},  // inside the dead band
+      {M_PI - 0.05, 0.0},  // +177 deg: 13 deg from -170 the short way, across +-180 deg
+  };
+  cases[4].turn = 1.5 * (goal + 2 * M_PI - cases[4].heading_rad);  // left, not 347 deg right
+  ASSERT_GT(cases[4].turn, 0.0);
+  EXPECT_EQ(nav.step({r.render(0), 0.0, std::nullopt, goal + 0.2}).behaviour,
+            Behaviour::kCruise);  // the first frame has no flow yet
+  int i = 1;
+  for (const Case& c : cases) {
+    const Decision& d = nav.step({r.render(i), i / 7.0, std::nullopt, c.heading_rad});
+    ++i;
+    EXPECT_EQ(d.behaviour, Behaviour::kHeading) << d.reason;
+    EXPECT_NEAR(d.command.turn, c.turn, 1e-9) << "heading " << c.heading_rad;
+    EXPECT_EQ(d.command.forward, p.cruise_forward);
+  }
 }
 
 TEST(Navigator, RejectsBadParametersByName) {
