@@ -129,6 +129,87 @@ TEST(World, SameScenarioAndSeedGiveABitIdenticalTrajectory) {
 namespace roverloop::sim {
 namespace {
 
+// Drives both tracks at `v` until `seconds` have passed; returns the first time the rover was
+// stuck (-1: never) and, in `before`, whether it was ever stuck before x_m passed `x_stop`.
+double first_stuck_s(World& w, double v, double seconds, double x_stop, bool& before) {
+  before = false;
+  const int n = static_cast<int>(std::lround(seconds / w.dt()));
+  for (int i = 0; i < n; ++i) {
+    w.set_tracks(v, v);
+    w.step();
+    if (!w.rover().stuck) continue;
+    before = w.rover().X_WB.translation().x() < x_stop;
+    return w.time_s();
+  }
+  return -1;
+}
+
+TEST(Rover, PressedAgainstAnImmovableWallIsStuckAfterTheStuckTime) {
+  WorldScenario s = flat();
+  s.rover.stuck_time_s = 2.0;
+  // a boulder 1.5 m wide and 0.6 m tall (rocks are static bodies), its face ~0.55 m ahead
+  s.world.rocks.explicit_rocks = {{-5.0 + 1.5, 0.0, 1.5, 0.6, true}};
+  World w(s);
+  bool early = false;
+  const double t = first_stuck_s(w, 0.2, 12.0, -4.3, early);
+  EXPECT_FALSE(early) << "stuck while still driving freely";
+  ASSERT_GT(t, 0) << "never stuck against the wall";
+  // free driving to the wall takes ~2.8 s; stuck is declared a stuck_time_s of no progress later
+  EXPECT_GT(t, 2.8 + s.rover.stuck_time_s);
+  EXPECT_LT(t, 8.0);
+  run(w, 0.2, 0.2, 2.0);  // still pushing: still stuck
+  EXPECT_TRUE(w.rover().stuck);
+  run(w, 0.0, 0.0, 0.1);  // no command: not stuck
+  EXPECT_FALSE(w.rover().stuck);
+}
+
+TEST(Rover, HighCentredOnARockBetweenItsTracksIsStuck) {
+  WorldScenario s = flat();
+  s.rover.stuck_time_s = 2.0;
+  // a round rock narrower than the gap between the tracks and taller than the belly clearance
+  s.world.rocks.explicit_rocks = {{-5.0 + 0.8, 0.0, 0.2, 0.14, false}};
+  World w(s);
+  bool early = false;
+  const double t = first_stuck_s(w, 0.2, 10.0, -4.6, early);
+  EXPECT_FALSE(early);
+  ASSERT_GT(t, 0) << "never stuck on the rock";
+  EXPECT_LT(t, 2.5 + s.rover.stuck_time_s + 1.0);
+  // the belly rests on the rock: tracks have lost the ground, the rover does not roll
+  EXPECT_LT(w.rover().ground_contacts, 2 * s.rover.contacts_per_track);
+  EXPECT_FALSE(w.rover().tipped);
+  EXPECT_LT(w.rover().X_WB.translation().x(), -5.0 + 0.8);  // did not get over it
+}
+
+TEST(Rover, DrivingAcrossASlopeRollsItOverWhereStandingDoesNot) {
+  // a tall chassis (the centre of mass 0.23 m up) across a 24-degree rough slope that rises to
+  // its left: at rest it stands (static roll-over at ~36 deg); driving over the bumps rolls it
+  WorldScenario s = flat();
+  s.world.terrain.size_m = 30;
+  s.world.terrain.slope_deg = 24;
+  s.world.terrain.slope_azimuth_deg = 90;
+  s.world.terrain.rms_slope_deg = 3;
+  s.rover.body_height_m = 0.3;
+  s.rover.traction.lateral_friction = 1.2;  // grips instead of sliding down
+  auto tipped_after = [&](double v) {
+    World w(s);
+    EXPECT_FALSE(w.rover().tipped) << "tipped while settling";
+    EXPECT_LT(w.rover().tilt_deg, s.rover.tip_limit_deg - 10);
+    const int n = static_cast<int>(std::lround(15.0 / w.dt()));
+    for (int i = 0; i < n; ++i) {
+      w.set_tracks(v, v);
+      w.step();
+      if (w.rover().tipped) {
+        EXPECT_GT(w.rover().tilt_deg, s.rover.tip_limit_deg);
+        return w.time_s();
+      }
+    }
+    return -1.0;
+  };
+  const double t = tipped_after(0.2);
+  EXPECT_GT(t, 1.0) << "it must roll while driving, not at the start";
+  EXPECT_LT(tipped_after(0.0), 0.0) << "standing still, it must not roll";
+}
+
 TEST(World, ARoverStartedOverABumpRestsInsteadOfBeingLaunched) {
   // this terrain has a 13 cm bump under the start footprint: placed by the centre's height alone
   // the chassis started inside the ground and Bullet threw it (tilt 53 deg at t = 0)
