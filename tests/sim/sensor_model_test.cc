@@ -105,8 +105,8 @@ TEST(SensorModel, TheSameSeedGivesTheSameFramesAndEachFrameNewNoise) {
 TEST(SensorModel, TheLensSpreadsAPointAsAGaussianOfItsSigmaAndKeepsTheLight) {
   CameraParams p = small_camera();
   p.psf_sigma_px = 0;
-  cv::Mat point(p.height_px, p.width_px, CV_8UC4, cv::Scalar::all(0));
-  point.at<cv::Vec4b>(20, 30) = cv::Vec4b(200, 200, 200, 255);
+  cv::Mat point(p.height_px, p.width_px, CV_32FC4, cv::Scalar::all(0));
+  point.at<cv::Vec4f>(20, 30) = cv::Vec4f(200, 200, 200, 255);
   SensorModel sharp(p, 1);
   EXPECT_EQ(sharp.lens(point).data, point.data);  // no blur: the image itself
   p.psf_sigma_px = 1.0;
@@ -117,6 +117,12 @@ TEST(SensorModel, TheLensSpreadsAPointAsAGaussianOfItsSigmaAndKeepsTheLight) {
   const float centre = b.at<cv::Vec4f>(20, 30)[0];
   EXPECT_NEAR(b.at<cv::Vec4f>(20, 31)[0] / centre, std::exp(-0.5), 1e-4);
   EXPECT_NEAR(b.at<cv::Vec4f>(22, 30)[0] / centre, std::exp(-2.0), 1e-4);
+  // the 8-bit render is blurred in 8 bits, rounded
+  cv::Mat point8;
+  point.convertTo(point8, CV_8UC4);
+  const cv::Mat b8 = blurred.lens(point8);
+  ASSERT_EQ(b8.type(), CV_8UC4);
+  EXPECT_NEAR(b8.at<cv::Vec4b>(20, 31)[0], b.at<cv::Vec4f>(20, 31)[0], 1.0);
 }
 
 }  // namespace
