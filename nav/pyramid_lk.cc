@@ -28,9 +28,14 @@ const char* to_string(TrackStatus s) {
 // the border of a padded image, mirrored from its inside (OpenCV's BORDER_REFLECT_101)
 static void fill_border(cv::Mat& m, int pad) {
   const int w = m.cols - 2 * pad, h = m.rows - 2 * pad;
+  // reflect-101 repeats with period 2n - 2; an image one pixel wide has only that pixel (the
+  // period is 0 there, and mirroring step by step would never leave the range)
   auto refl = [](int i, int n) {
-    while (i < 0 || i >= n) i = i < 0 ? -i : 2 * n - 2 - i;
-    return i;
+    if (n == 1) return 0;
+    const int period = 2 * n - 2;
+    i %= period;
+    if (i < 0) i += period;
+    return i < n ? i : period - i;
   };
   for (int y = pad; y < pad + h; ++y) {
     float* r = m.ptr<float>(y);

@@ -94,5 +94,39 @@ TEST(PyramidLk, ReportsFeaturesLeavingTheImageAndUntexturedWindows) {
   EXPECT_NEAR(to[1].x, 74.0, 0.2);
 }
 
+// The padded border must be OpenCV's reflect-101 of the inside for every image size, down to a
+// single pixel (where mirroring step by step never ends).
+TEST(Pyramid, BorderIsReflect101ForImagesOneToThreePixelsAcross) {
+  for (const cv::Size size : {cv::Size(1, 1), cv::Size(1, 50), cv::Size(50, 1), cv::Size(2, 1),
+                              cv::Size(3, 2), cv::Size(2, 3)}) {
+    SCOPED_TRACE(std::to_string(size.width) + "x" + std::to_string(size.height));
+    cv::Mat gray(size, CV_8U);
+    cv::randu(gray, 0, 255);
+    Pyramid p;
+    p.build(gray, LkParams{}.max_level);
+    ASSERT_EQ(p.levels(), 1);
+    cv::Mat expected;
+    cv::copyMakeBorder(gray, expected, Pyramid::kPad, Pyramid::kPad, Pyramid::kPad, Pyramid::kPad,
+                       cv::BORDER_REFLECT_101);
+    expected.convertTo(expected, CV_32F);
+    EXPECT_EQ(cv::norm(p.image(0), expected, cv::NORM_INF), 0.0);
+  }
+}
+
+// Tracking in an image too small for any window is "out of image", not a crash.
+TEST(PyramidLk, OnePixelImagesTrackNothing) {
+  const cv::Mat a(1, 50, CV_8U, cv::Scalar(10)), b(1, 50, CV_8U, cv::Scalar(20));
+  Pyramid pa, pb;
+  pa.build(a, 3);
+  pb.build(b, 3);
+  PyramidLk lk(LkParams{});
+  std::vector<cv::Point2f> to;
+  std::vector<TrackStatus> st;
+  std::vector<float> err;
+  lk.track(pa, pb, {{0, 0}, {25, 0}}, to, st, err);
+  ASSERT_EQ(st.size(), 2u);
+  for (TrackStatus s : st) EXPECT_NE(s, TrackStatus::kOk);
+}
+
 }  // namespace
 }  // namespace roverloop::nav
