@@ -1,6 +1,8 @@
 #include "sim/scenario_file.h"
 
 #include <filesystem>
+#include <fstream>
+#include <map>
 
 namespace roverloop::sim {
 
@@ -21,19 +23,78 @@ void YamlReader::finish() const {
   }
 }
 
+void check_unique_keys(const YAML::Node& node, const std::string& file) {
+  if (node.IsMap()) {
+    std::map<std::string, YAML::Mark> seen;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const std::string key = it->first.IsScalar() ? it->first.Scalar() : "";
+      const auto [first, fresh] = seen.emplace(key, it->first.Mark());
+      if (!fresh)
+        throw ScenarioError(where(file, it->first) + ": key '" + key +
+                            "' appears a second time in this mapping (first at line " +
+                            std::to_string(first->second.line + 1) + "); keep one of them");
+      check_unique_keys(it->second, file);
+    }
+  } else if (node.IsSequence()) {
+    for (const YAML::Node& item : node) check_unique_keys(item, file);
+  }
+}
+
+YAML::Node parse_yaml_document(const std::string& text, const std::string& file) {
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(text);
+  } catch (const YAML::ParserException& e) {
+    throw ScenarioError(file + ":" + std::to_string(e.mark.line + 1) +
+                        ": YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(file + ": cannot read: " + e.what());
+  }
+  if (docs.size() > 1) {
+    const int line = docs[1].Mark().line;
+    throw ScenarioError(file + (line >= 0 ? ":" + std::to_string(line + 1) : std::string()) +
+                        ": a second YAML document (after '---'); this file holds one: remove "
+                        "the separator and what follows, or make it a file of its own");
+  }
+  YAML::Node root = docs.empty() ? YAML::Node() : docs[0];
+  if (!root || root.IsNull()) return YAML::Node(YAML::NodeType::Map);
+  check_unique_keys(root, file);
+  return root;
+}
+
+namespace {
+
+// A copy of a tree parsed from a --set value without the parser's marks (which would all say
+// line 1, and so blame the scenario file's first line); `where` then names the override.
+YAML::Node without_marks(const YAML::Node& n) {
+  if (n.IsMap()) {
+    YAML::Node out(YAML::NodeType::Map);
+    for (auto it = n.begin(); it != n.end(); ++it)
+      out[it->first.Scalar()] = without_marks(it->second);
+    return out;
+  }
+  if (n.IsSequence()) {
+    YAML::Node out(YAML::NodeType::Sequence);
+    for (const YAML::Node& item : n) out.push_back(without_marks(item));
+    return out;
+  }
+  if (n.IsScalar()) return YAML::Node(n.Scalar());
+  return YAML::Node();
+}
+
+}  // namespace
+
 YAML::Node load_layered(const std::string& path, const std::vector<std::string>& overrides) {
   if (!std::filesystem::exists(path))
     throw ScenarioError(path + ": no such scenario file (scenarios live in scenarios/*.yaml)");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::ParserException& e) {
-    throw ScenarioError(path + ":" + std::to_string(e.mark.line + 1) +
-                        ": YAML syntax error: " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(path + ": cannot read: " + e.what());
-  }
-  if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (std::filesystem::is_directory(path))
+    throw ScenarioError(path + ": is a folder; give a scenario file in it (e.g. " + path +
+                        "/default.yaml)");
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  if (!in.good() && !in.eof())
+    throw ScenarioError(path + ": cannot read the scenario file (permissions?)");
+  YAML::Node root = parse_yaml_document(text, path);
   for (const std::string& o : overrides) {
     const size_t eq = o.find('=');
     if (eq == std::string::npos || eq == 0)
@@ -57,10 +118,14 @@ YAML::Node load_layered(const std::string& path, const std::vector<std::string>&
     YAML::Node v;
     try {
       v = YAML::Load(value);
+      check_unique_keys(v, "--set " + o);
     } catch (const YAML::Exception&) {
       v = YAML::Node(value);
     }
-    if (!v || v.IsScalar() || v.IsNull()) v = YAML::Node(value);  // no file mark: "--set"
+    if (!v || v.IsScalar() || v.IsNull())
+      v = YAML::Node(value);  // no file mark: "--set"
+    else
+      v = without_marks(v);
     node[parts.back()] = v;
   }
   return root;

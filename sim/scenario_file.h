@@ -9,6 +9,14 @@
 
 namespace roverloop::sim {
 
+// Parses the text of one YAML file strictly: a syntax error, a second document ('---') and a
+// key repeated in one mapping are ScenarioErrors naming `file` and the line. An empty text is
+// an empty mapping.
+YAML::Node parse_yaml_document(const std::string& text, const std::string& file);
+
+// Throws ScenarioError at the second of two equal keys in any mapping of the tree.
+void check_unique_keys(const YAML::Node& node, const std::string& file);
+
 // Parses `path` and applies the overrides ("a.b.c=value") on top. Throws ScenarioError naming
 // the file and line (YAML syntax), or the override.
 YAML::Node load_layered(const std::string& path, const std::vector<std::string>& overrides);

@@ -51,9 +51,8 @@ class YamlReader {
       } catch (const YAML::Exception&) {
         fail(n, s.name, "must be a number, got '" + n.Scalar() + "'");
       }
-      if constexpr (std::is_integral_v<T>)
-        if (v != static_cast<double>(static_cast<long long>(v)))
-          fail(n, s.name, "must be a whole number, got " + n.Scalar());
+      // the range first: a whole number too large for the type is out of range, and only a
+      // value within it can be converted to test whether it is whole
       nav::RangeChecker check("");
       try {
         check.field(s, v);
@@ -63,6 +62,9 @@ class YamlReader {
         if (*s.unit) os << " " << s.unit;
         fail(n, s.name, os.str());
       }
+      if constexpr (std::is_integral_v<T>)
+        if (v != static_cast<double>(static_cast<long long>(v)))
+          fail(n, s.name, "must be a whole number, got " + n.Scalar());
       value = static_cast<T>(v);
     }
   }

@@ -1,6 +1,7 @@
 # Frame sources and output writers shared by the subcommands (OpenCV I/O, JSON).
 add_library(roverloop_io STATIC
   frame_source.cc
+  output_file.cc
   perception_log.cc
   synthetic.cc
   video_writer.cc)

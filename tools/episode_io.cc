@@ -8,6 +8,7 @@
 #include <opencv2/core/version.hpp>
 
 #include "tools/input_error.h"
+#include "tools/output_file.h"
 #include "tools/scenario_io.h"
 
 namespace roverloop {
@@ -146,23 +147,24 @@ void print_score(const nlohmann::json& s) {
 }
 
 void write_json(const std::string& path, const nlohmann::json& j) {
-  std::ofstream out(path);
-  out << j.dump(2) << '\n';
-  if (!out) throw InputError(path + ": cannot write");
+  write_file(path, j.dump(2) + "\n");
 }
 
 void write_trajectory_csv(const std::string& path, const std::vector<sim::TrajectoryRow>& rows) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw InputError(path + ": cannot write");
-  std::fprintf(f,
-               "frame,t_s,x_m,y_m,z_m,yaw_deg,pitch_deg,roll_deg,speed_mps,cmd_forward,cmd_turn,"
-               "belt_left_mps,belt_right_mps,behaviour\n");
-  for (const sim::TrajectoryRow& r : rows)
-    std::fprintf(f, "%lld,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%.5f,%.4f,%.4f,%.5f,%.5f,%s\n",
-                 static_cast<long long>(r.frame), r.t_s, r.x_m, r.y_m, r.z_m, r.yaw_deg,
-                 r.pitch_deg, r.roll_deg, r.speed_mps, r.cmd_forward, r.cmd_turn, r.belt_left_mps,
-                 r.belt_right_mps, nav::to_string(r.behaviour));
-  if (std::fclose(f) != 0) throw InputError(path + ": writing failed");
+  OutputFile f(path);
+  f.write(
+      "frame,t_s,x_m,y_m,z_m,yaw_deg,pitch_deg,roll_deg,speed_mps,cmd_forward,cmd_turn,"
+      "belt_left_mps,belt_right_mps,behaviour\n");
+  char line[512];
+  for (const sim::TrajectoryRow& r : rows) {
+    std::snprintf(line, sizeof line,
+                  "%lld,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%.5f,%.4f,%.4f,%.5f,%.5f,%s\n",
+                  static_cast<long long>(r.frame), r.t_s, r.x_m, r.y_m, r.z_m, r.yaw_deg,
+                  r.pitch_deg, r.roll_deg, r.speed_mps, r.cmd_forward, r.cmd_turn, r.belt_left_mps,
+                  r.belt_right_mps, nav::to_string(r.behaviour));
+    f.write(line);
+  }
+  f.commit();
 }
 
 }  // namespace roverloop

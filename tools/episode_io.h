@@ -22,7 +22,8 @@ nlohmann::json frame_score_json(const sim::FrameScore& f);
 // The score's headline figures in a few lines on stdout.
 void print_score(const nlohmann::json& score);
 
-// Throws InputError when the file cannot be written.
+// Written whole or not at all (tools/output_file.h); throws InputError naming the file when it
+// cannot be written.
 void write_trajectory_csv(const std::string& path, const std::vector<sim::TrajectoryRow>& rows);
 void write_json(const std::string& path, const nlohmann::json& j);
 

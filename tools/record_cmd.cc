@@ -7,14 +7,17 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "sim/episode.h"
 #include "sim/scenario_file.h"
+#include "tools/cli_checks.h"
 #include "tools/commands.h"
 #include "tools/episode_io.h"
 #include "tools/input_error.h"
+#include "tools/output_file.h"
 #include "tools/scenario_io.h"
 #include "tools/sequence_writer.h"
 #include "tools/sweep.h"
@@ -57,13 +60,34 @@ std::vector<std::string> preset_overrides(const std::string& p) {
   throw InputError("--preset " + p + ": use webcam, hazcam or hazcam-half");
 }
 
+// The preset's, then --set, then --duration (so the scenario's range for limits.max_time_s
+// applies to it too)
+std::vector<std::string> base_overrides(const RecordOptions& o) {
+  std::vector<std::string> set = preset_overrides(o.preset);
+  set.insert(set.end(), o.set.begin(), o.set.end());
+  if (o.duration_s > 0) {
+    std::ostringstream d;
+    d.precision(17);
+    d << "limits.max_time_s=" << o.duration_s;
+    set.push_back(d.str());
+  }
+  return set;
+}
+
 void write_rocks_csv(const fs::path& path, const sim::World& w) {
-  std::ofstream f(path);
+  std::ostringstream f;
   f << "id,x_m,y_m,z_m,diameter_m,height_m,angular,explicit\n";
   for (const sim::Rock& r : w.rocks())
     f << r.id << ',' << r.base.x() << ',' << r.base.y() << ',' << r.base.z() << ',' << r.diameter_m
       << ',' << r.height_m << ',' << r.angular << ',' << r.explicit_rock << '\n';
-  if (!f) throw InputError(path.string() + ": cannot write");
+  write_file(path.string(), f.str());
+}
+
+// The inside of a quoted CSV field: its quotes doubled (RFC 4180).
+std::string csv_quoted(const std::string& s) {
+  std::string q;
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q;
 }
 
 struct Sequence {
@@ -72,11 +96,9 @@ struct Sequence {
 };
 
 nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
-  std::vector<std::string> set = preset_overrides(o.preset);
-  set.insert(set.end(), o.set.begin(), o.set.end());
+  std::vector<std::string> set = base_overrides(o);
   set.insert(set.end(), q.overrides.begin(), q.overrides.end());
   sim::Scenario sc = load_scenario(o.scenario, set, true);
-  if (o.duration_s > 0) sc.limits.max_time_s = o.duration_s;
   std::unique_ptr<SequenceWriter> seq;
   SequenceOptions so;
   so.rgb_dir = "frames";
@@ -184,8 +206,7 @@ int run_record(const RecordOptions& o) {
   }
   // every combination loads before anything is written
   for (const auto& c : sets) {
-    std::vector<std::string> set = preset_overrides(o.preset);
-    set.insert(set.end(), o.set.begin(), o.set.end());
+    std::vector<std::string> set = base_overrides(o);
     set.insert(set.end(), c.begin(), c.end());
     load_scenario(o.scenario, set, true);
   }
@@ -212,11 +233,13 @@ int run_record(const RecordOptions& o) {
   }
   if (seqs.size() > 1) {
     write_json((fs::path(o.out) / "index.json").string(), index);
-    std::ofstream csv(fs::path(o.out) / "index.csv");
+    std::ostringstream csv;
     csv << "dir,seed,frames,outcome,overrides\n";
     for (const auto& e : index)
       csv << e["dir"].get<std::string>() << ',' << e["seed"] << ',' << e["frames"] << ','
-          << e["outcome"].get<std::string>() << ",\"" << e["overrides"].dump() << "\"\n";
+          << e["outcome"].get<std::string>() << ",\"" << csv_quoted(e["overrides"].dump())
+          << "\"\n";
+    write_file((fs::path(o.out) / "index.csv").string(), csv.str());
   }
   return 0;
 }
@@ -231,8 +254,10 @@ void add_record_command(CLI::App& app, int& exit_code) {
   c->add_option("scenario", o->scenario, "scenario file")->capture_default_str();
   c->add_option("--set", o->set, "override a field: path.to.field=value (repeatable)");
   c->add_option("--out", o->out, "output folder")->capture_default_str();
-  c->add_option("--duration", o->duration_s, "simulated seconds (default: limits.max_time_s)");
-  c->add_option("--frames", o->frames, "stop after this many frames (0 = no limit)");
+  c->add_option("--duration", o->duration_s, "simulated seconds (default: limits.max_time_s)")
+      ->check(finite_positive());
+  c->add_option("--frames", o->frames, "stop after this many frames (0 = no limit)")
+      ->check(finite_in(0, std::numeric_limits<int>::max()));
   c->add_option("--vary", o->vary,
                 "one sequence per value: path.to.field=v1,v2,... (repeatable, combined)");
   c->add_option("--seeds", o->seeds, "seeds, A..B or a,b,c (one sequence each)");

@@ -17,6 +17,7 @@
 #include "tools/episode_io.h"
 #include "tools/episode_runner.h"
 #include "tools/input_error.h"
+#include "tools/output_file.h"
 #include "tools/scenario_io.h"
 #include "tools/stats.h"
 
@@ -168,8 +169,7 @@ std::string measured_text(const Case& c) {
 
 void write_junit(const std::string& path, const std::vector<Case>& cases, int failed,
                  double total_wall) {
-  std::ofstream x(path);
-  if (!x) throw InputError(path + ": cannot write the JUnit file");
+  std::ostringstream x;
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
     << "<testsuites><testsuite name=\"roverloop.regress\" tests=\"" << cases.size()
     << "\" failures=\"" << failed << "\" time=\"" << total_wall << "\">\n";
@@ -188,7 +188,7 @@ void write_junit(const std::string& path, const std::vector<Case>& cases, int fa
     x << "</system-out></testcase>\n";
   }
   x << "</testsuite></testsuites>\n";
-  if (!x) throw InputError(path + ": writing the JUnit file failed");
+  write_file(path, x.str());
 }
 
 // What a baseline keeps of a suite's run: per scenario its counts and, per seed, the outcome

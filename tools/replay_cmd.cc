@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -13,8 +14,10 @@
 
 #include "nav/navigator.h"
 #include "nav/overlay.h"
+#include "tools/cli_checks.h"
 #include "tools/commands.h"
 #include "tools/frame_source.h"
+#include "tools/output_file.h"
 #include "tools/perception_log.h"
 #include "tools/synthetic.h"
 #include "tools/video_writer.h"
@@ -85,8 +88,7 @@ int run_replay(const ReplayOptions& o) {
   fs::create_directories(o.out);
   if (o.frames_png) fs::create_directories(fs::path(o.out) / "overlay");
   const fs::path log_path = fs::path(o.out) / "perception.jsonl";
-  std::ofstream log(log_path);
-  if (!log) throw InputError(log_path.string() + ": cannot write here; choose another --out");
+  OutputFile log(log_path.string());
   VideoWriter video((fs::path(o.out) / "overlay.mp4").string(), o.fps);
 
   std::fprintf(stdout, "input: %s\n", src->describe().c_str());
@@ -115,7 +117,7 @@ int run_replay(const ReplayOptions& o) {
       if (o.frames_png) {
         char name[32];
         std::snprintf(name, sizeof name, "%06d.png", frames);
-        cv::imwrite((fs::path(o.out) / "overlay" / name).string(), overlay);
+        write_image((fs::path(o.out) / "overlay" / name).string(), overlay);
       }
     }
     ++frames;
@@ -125,6 +127,7 @@ int run_replay(const ReplayOptions& o) {
   if (tty && frames >= 100) std::fprintf(stderr, "\n");
   video.close();
   if (frames == 0) throw InputError(src->describe() + ": no frame could be read");
+  log.commit();
 
   std::fprintf(stdout, "frames: %d   FOE found: %d (%.0f %%)   mean tracked features: %.1f\n",
                frames, foe_ok, 100.0 * foe_ok / frames, static_cast<double>(tracked) / frames);
@@ -167,7 +170,8 @@ void add_replay_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   c->add_option("--out", o->out, "output folder")->capture_default_str();
   c->add_option("--max-frames", o->max_frames, "stop after this many frames (0: all)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finite_in(0, std::numeric_limits<int>::max()));
   c->add_flag("--frames-png", o->frames_png, "also write every overlay frame as a PNG");
   c->add_flag("--no-video", o->no_video, "do not write overlay.mp4");
   c->callback([o, &exit_code] { exit_code = run_replay(*o); });

@@ -25,13 +25,15 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version end here with status 0; CLI11's own codes for a bad command line
+    // (105 and up) become the status of every other bad input
+    return app.exit(e) == 0 ? 0 : roverloop::kBadInputStatus;
   } catch (const roverloop::InputError& e) {
     std::fprintf(stderr, "roverloop: error: %s\n", e.what());
-    return 2;
+    return roverloop::kBadInputStatus;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "roverloop: internal error: %s\n", e.what());
-    return 1;
+    return roverloop::kInternalErrorStatus;
   }
   return exit_code;
 }

@@ -22,6 +22,7 @@
 #include "tools/episode_io.h"
 #include "tools/input_error.h"
 #include "tools/map_view.h"
+#include "tools/output_file.h"
 #include "tools/perception_log.h"
 #include "tools/scenario_io.h"
 #include "tools/video_writer.h"
@@ -83,8 +84,7 @@ int run_run(const RunOptions& o) {
   fs::create_directories(out, ec);
   if (ec) throw InputError(out + ": cannot create the output folder (" + ec.message() + ")");
   const fs::path dir(out);
-  std::ofstream perception(dir / "perception.jsonl");
-  if (!perception) throw InputError((dir / "perception.jsonl").string() + ": cannot write");
+  OutputFile perception((dir / "perception.jsonl").string());
 
   std::unique_ptr<VideoWriter> video;
   if (!o.no_video)
@@ -145,14 +145,16 @@ int run_run(const RunOptions& o) {
 
   nlohmann::json summary = summary_json(res, sc, o.scenario);
   if (score) summary["score"] = score_json(score->summary(res.metrics.distance_m));
-  write_json((dir / "summary.json").string(), summary);
+  perception.commit();
   write_trajectory_csv((dir / "trajectory.csv").string(), res.trajectory);
   if (big_map && !path.empty()) {
     const Eigen::Isometry3d last =
         Eigen::Translation3d(path.back().x_m, path.back().y_m, path.back().z_m) *
         Eigen::AngleAxisd(path.back().yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ());
-    cv::imwrite((dir / "map.png").string(), big_map->draw(path, last));
+    write_image((dir / "map.png").string(), big_map->draw(path, last), {}, Sync::kDurable);
   }
+  // last: a summary.json is there only when everything else of the episode is
+  write_json((dir / "summary.json").string(), summary);
 
   const sim::Metrics& m = res.metrics;
   std::printf("scenario: %s (seed %d)   GL: %s\n", sc.name.c_str(), sc.seed, res.gl_info.c_str());

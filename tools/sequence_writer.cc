@@ -6,8 +6,10 @@
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "tools/input_error.h"
+#include "tools/output_file.h"
 
 namespace roverloop {
 namespace fs = std::filesystem;
@@ -37,25 +39,24 @@ cv::Mat colourise_ids(const cv::Mat& ids) {
 namespace {
 
 void write_npy(const std::string& path, const cv::Mat& f32) {
-  std::ofstream out(path, std::ios::binary);
+  OutputFile out(path, Sync::kRename);
   std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" +
                        std::to_string(f32.rows) + ", " + std::to_string(f32.cols) + "), }";
   header.append(63 - (10 + header.size()) % 64, ' ');  // pad so the data starts at 64 bytes
   header += '\n';
   const uint16_t len = static_cast<uint16_t>(header.size());
-  out.write("\x93NUMPY\x01\x00", 8);
-  out.write(reinterpret_cast<const char*>(&len), 2);
-  out << header;
+  out.write(std::string_view("\x93NUMPY\x01\x00", 8));
+  out.write(std::string_view(reinterpret_cast<const char*>(&len), 2));
+  out.write(header);
   for (int r = 0; r < f32.rows; ++r)
-    out.write(reinterpret_cast<const char*>(f32.ptr<float>(r)),
-              static_cast<std::streamsize>(f32.cols * sizeof(float)));
-  if (!out) throw InputError(path + ": cannot write");
+    out.write(std::string_view(reinterpret_cast<const char*>(f32.ptr<float>(r)),
+                               static_cast<size_t>(f32.cols) * sizeof(float)));
+  out.commit();
 }
 
 void imwrite_or_throw(const std::string& path, const cv::Mat& m) {
   // zlib's fastest level: the sequence is written at the rate it is rendered
-  if (!cv::imwrite(path, m, {cv::IMWRITE_PNG_COMPRESSION, 1}))
-    throw InputError(path + ": cannot write the image");
+  write_image(path, m, {cv::IMWRITE_PNG_COMPRESSION, 1});
 }
 
 }  // namespace
@@ -68,11 +69,10 @@ SequenceWriter::SequenceWriter(std::string dir, const sim::Intrinsics& K, Sequen
   std::error_code ec;
   for (const std::string& s : subs) fs::create_directories(fs::path(dir_) / s, ec);
   if (ec) throw InputError(dir_ + ": cannot create the output folder (" + ec.message() + ")");
-  poses_.open(fs::path(dir_) / "poses.txt");
-  foe_ttc_.open(fs::path(dir_) / "foe_ttc.csv");
-  if (!poses_ || !foe_ttc_) throw InputError(dir_ + ": cannot write into the output folder");
-  poses_ << "# timestamp tx ty tz qx qy qz qw (camera in world, TUM format)\n";
-  foe_ttc_ << "frame,time_s,foe_x_px,foe_y_px,rock_id,rock_ttc_s,rock_pixels\n";
+  poses_ = std::make_unique<OutputFile>((fs::path(dir_) / "poses.txt").string());
+  foe_ttc_ = std::make_unique<OutputFile>((fs::path(dir_) / "foe_ttc.csv").string());
+  *poses_ << "# timestamp tx ty tz qx qy qz qw (camera in world, TUM format)\n";
+  *foe_ttc_ << "frame,time_s,foe_x_px,foe_y_px,rock_id,rock_ttc_s,rock_pixels\n";
   if (o_.video)
     video_ = std::make_unique<VideoWriter>((fs::path(dir_) / "video.mp4").string(), o_.fps);
 }
@@ -100,7 +100,7 @@ void SequenceWriter::add(double t_s, const sim::CameraImage& img, const Eigen::I
   std::snprintf(line, sizeof line, "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", t_s,
                 X_WC.translation().x(), X_WC.translation().y(), X_WC.translation().z(), q.x(),
                 q.y(), q.z(), q.w());
-  poses_ << line;
+  *poses_ << line;
 
   // contact sheet rows: frames 0, 1, the middle and the last expected one (or the first four)
   const int n = o_.expected_frames;
@@ -123,7 +123,9 @@ void SequenceWriter::add(double t_s, const sim::CameraImage& img, const Eigen::I
     char foe_txt[64] = ",";
     if (foe) std::snprintf(foe_txt, sizeof foe_txt, "%.3f,%.3f", foe->x(), foe->y());
     auto row = [&](const std::string& rest) {
-      foe_ttc_ << f << ',' << t_s << ',' << foe_txt << ',' << rest << '\n';
+      std::ostringstream os;
+      os << f << ',' << t_s << ',' << foe_txt << ',' << rest << '\n';
+      foe_ttc_->write(os.str());
     };
     if (by_rock.empty()) row(",,0");
     for (auto& [id, v] : by_rock) {
@@ -147,19 +149,20 @@ void SequenceWriter::add(double t_s, const sim::CameraImage& img, const Eigen::I
 }
 
 int SequenceWriter::finish() {
-  cv::FileStorage fsw((fs::path(dir_) / "camera.yaml").string(), cv::FileStorage::WRITE);
+  // OpenCV's FileStorage in memory (it cannot report a failed write), then a checked write
+  cv::FileStorage fsw(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fsw << "image_width" << K_.width << "image_height" << K_.height;
   fsw << "camera_matrix" << (cv::Mat_<double>(3, 3) << K_.fx, 0, K_.cx, 0, K_.fy, K_.cy, 0, 0, 1);
   fsw << "distortion_coefficients" << (cv::Mat_<double>(1, 5) << K_.k1, K_.k2, 0, 0, 0);
-  fsw.release();
+  write_file((fs::path(dir_) / "camera.yaml").string(), fsw.releaseAndGetString());
   if (!sheet_.empty()) {
     cv::Mat sheet;
     cv::vconcat(sheet_, sheet);
     imwrite_or_throw((fs::path(dir_) / "contact_sheet.png").string(), sheet);
   }
   if (video_) video_->close();
-  poses_.flush();
-  foe_ttc_.flush();
+  poses_->commit();
+  foe_ttc_->commit();
   return index_;
 }
 

@@ -5,7 +5,6 @@
 #pragma once
 
 #include <Eigen/Geometry>
-#include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -13,6 +12,7 @@
 
 #include "sim/ground_truth.h"
 #include "sim/renderer.h"
+#include "tools/output_file.h"
 #include "tools/video_writer.h"
 
 namespace roverloop {
@@ -34,7 +34,9 @@ class SequenceWriter {
   // Frame `index` at time t: images, pose, and (from the second frame) the flow from the previous
   // frame, the true FOE and the true TTC of each visible rock (median over its pixels).
   void add(double t_s, const sim::CameraImage& img, const Eigen::Isometry3d& X_WC);
-  // Writes camera.yaml and contact_sheet.png; returns the number of frames.
+  // Writes camera.yaml and contact_sheet.png, closes the video and puts poses.txt and
+  // foe_ttc.csv in place; returns the number of frames. Throws InputError naming a file that
+  // could not be written.
   int finish();
 
   const std::string& dir() const { return dir_; }
@@ -45,7 +47,7 @@ class SequenceWriter {
   sim::Intrinsics K_;
   SequenceOptions o_;
   cv::Mat rays_;
-  std::ofstream poses_, foe_ttc_;
+  std::unique_ptr<OutputFile> poses_, foe_ttc_;
   std::unique_ptr<VideoWriter> video_;
   int index_ = 0;
   sim::CameraImage prev_;

@@ -2,10 +2,13 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -80,20 +83,55 @@ std::vector<std::string> axis_values(const YAML::Node& n, const std::string& fil
   return v;
 }
 
+// timeout_s: a number of seconds within SweepSpec's documented range
+double timeout_value(const YAML::Node& n, const std::string& file) {
+  double v = std::nan("");
+  if (n.IsScalar()) {
+    char* end = nullptr;
+    v = std::strtod(n.Scalar().c_str(), &end);
+    if (n.Scalar().empty() || *end != '\0') v = std::nan("");
+  }
+  if (!(v >= SweepSpec::kMinTimeoutS && v <= SweepSpec::kMaxTimeoutS)) {
+    std::ostringstream os;
+    os << sim::where(file, n) << ": timeout_s = " << (n.IsScalar() ? n.Scalar() : "(not a value)")
+       << " is not a wall-time limit: give seconds from " << SweepSpec::kMinTimeoutS << " to "
+       << SweepSpec::kMaxTimeoutS;
+    throw InputError(os.str());
+  }
+  return v;
+}
+
+// one seed of a seeds list: a whole number 0 .. 2^31 - 1
+int seed_value(const YAML::Node& n, const std::string& file) {
+  long long v = -1;
+  if (n.IsScalar()) {
+    char* end = nullptr;
+    errno = 0;
+    v = std::strtoll(n.Scalar().c_str(), &end, 10);
+    if (n.Scalar().empty() || *end != '\0' || errno == ERANGE) v = -1;
+  }
+  if (v < 0 || v > std::numeric_limits<int>::max())
+    throw InputError(sim::where(file, n) + ": seeds: '" + (n.IsScalar() ? n.Scalar() : "") +
+                     "' is not a seed: give whole numbers 0 .. 2147483647");
+  return static_cast<int>(v);
+}
+
 }  // namespace
 
 SweepSpec load_sweep(const std::string& path) {
   SweepSpec spec;
   spec.file = path;
+  if (fs::is_directory(path))
+    throw InputError(path + ": is a folder; give a sweep file (e.g. scenarios/sweeps/*.yaml)");
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot read the sweep file");
   const std::string text((std::istreambuf_iterator<char>(in)), {});
   spec.hash = hash_hex(text);
   YAML::Node root;
   try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    root = sim::parse_yaml_document(text, path);
+  } catch (const sim::ScenarioError& e) {
+    throw InputError(e.what());
   }
   if (!root.IsMap()) throw InputError(path + ": a sweep file is a YAML mapping");
   const std::set<std::string> known = {"name",  "scenarios", "grid",      "zip",
@@ -103,7 +141,7 @@ SweepSpec load_sweep(const std::string& path) {
       throw InputError(sim::where(path, kv.first) + ": unknown key '" + kv.first.Scalar() +
                        "'; allowed: name, scenarios, grid, zip, seeds, set, timeout_s, score");
   spec.name = root["name"] ? scalar_text(root["name"]) : fs::path(path).stem().string();
-  if (root["timeout_s"]) spec.timeout_s = root["timeout_s"].as<double>();
+  if (root["timeout_s"]) spec.timeout_s = timeout_value(root["timeout_s"], path);
   if (root["score"]) {
     try {
       spec.score = root["score"].as<bool>();
@@ -112,19 +150,25 @@ SweepSpec load_sweep(const std::string& path) {
     }
   }
   if (root["set"])
-    for (const YAML::Node& s : root["set"]) spec.set.push_back(s.Scalar());
+    for (const YAML::Node& s : root["set"]) {
+      if (!s.IsScalar())
+        throw InputError(sim::where(path, s) + ": set: each item is one path.to.field=value");
+      spec.set.push_back(s.Scalar());
+    }
 
   std::vector<std::string> scenarios;
   if (!root["scenarios"] || !root["scenarios"].IsSequence() || root["scenarios"].size() == 0)
     throw InputError(path + ": 'scenarios' must list one or more scenario files");
   for (const YAML::Node& s : root["scenarios"]) {
+    if (!s.IsScalar())
+      throw InputError(sim::where(path, s) + ": scenarios: each item is a scenario file name");
     fs::path p = s.Scalar();
     if (p.is_relative()) p = fs::path(path).parent_path() / p;
     scenarios.push_back(p.lexically_normal().string());
   }
   if (!root["seeds"]) throw InputError(path + ": 'seeds' is required, e.g. seeds: 0..99");
   if (root["seeds"].IsSequence()) {
-    for (const YAML::Node& s : root["seeds"]) spec.seeds.push_back(s.as<int>());
+    for (const YAML::Node& s : root["seeds"]) spec.seeds.push_back(seed_value(s, path));
     if (spec.seeds.empty()) throw InputError(sim::where(path, root["seeds"]) + ": no seeds");
   } else {
     spec.seeds = parse_seeds(root["seeds"].Scalar(), sim::where(path, root["seeds"]));

@@ -38,7 +38,10 @@ struct SweepSpec {
   std::vector<SweepConfig> configs;
   std::vector<int> seeds;
   std::vector<std::string> axes;  // swept parameter paths, grid first, in file order
-  double timeout_s = 600;
+  // wall-time limit of one episode's process, s: an episode still running then is a "hang"
+  static constexpr double kMinTimeoutS = 1;       // shorter: every episode would "hang" in set-up
+  static constexpr double kMaxTimeoutS = 604800;  // one week
+  double timeout_s = 600;                         // kMinTimeoutS .. kMaxTimeoutS
   bool score = false;     // episodes run with the perception scorecard (run --score)
   double max_time_s = 0;  // the longest episode limit over the configurations (for --plan)
   std::vector<SweepEpisode> episodes() const;

@@ -12,10 +12,12 @@
 #include <map>
 #include <thread>
 
+#include "tools/cli_checks.h"
 #include "tools/commands.h"
 #include "tools/episode_io.h"
 #include "tools/episode_runner.h"
 #include "tools/input_error.h"
+#include "tools/output_file.h"
 #include "tools/subprocess.h"
 #include "tools/sweep.h"
 
@@ -25,12 +27,15 @@ namespace fs = std::filesystem;
 namespace {
 
 struct SweepOptions {
+  static constexpr int kMaxJobs = 4096;                  // episodes at once at most
+  static constexpr double kMinMemoryLimitMb = 256;       // less: no episode can start
+  static constexpr double kMaxMemoryLimitMb = 16 << 20;  // 16 TiB
   std::string spec;
   std::string out;
-  int jobs = 0;
+  int jobs = 0;  // 0: one per core; 1 .. kMaxJobs
   bool resume = false, plan = false;
   std::string shard = "0/1";
-  double memory_limit_mb = 4096;
+  double memory_limit_mb = 4096;  // 0: none; else kMinMemoryLimitMb .. kMaxMemoryLimitMb
   std::vector<std::string> merge_dirs;
 };
 
@@ -74,7 +79,7 @@ void append_durably(const fs::path& p, const nlohmann::json& j) {
 std::string python() { return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }
 
 void finish(const SweepSpec& spec, const fs::path& dir, const std::vector<nlohmann::json>& recs) {
-  std::ofstream(dir / "summary.csv") << summary_csv(spec, recs);
+  write_file((dir / "summary.csv").string(), summary_csv(spec, recs));
   std::cout << summary_table(spec, recs);
   const std::string script = std::string(ROVERLOOP_SOURCE_DIR) + "/tools/sweep_plot.py";
   const std::string cmd =
@@ -89,6 +94,10 @@ void finish(const SweepSpec& spec, const fs::path& dir, const std::vector<nlohma
 int run_sweep(const SweepOptions& o) {
   const SweepSpec spec = load_sweep(o.spec);
   const auto [shard, shards] = parse_shard(o.shard);
+  if (o.memory_limit_mb > 0 && o.memory_limit_mb < SweepOptions::kMinMemoryLimitMb)
+    throw InputError("--memory-limit-mb " + std::to_string(o.memory_limit_mb) +
+                     ": too little for any episode to start; give 0 (no limit) or at least " +
+                     std::to_string(static_cast<int>(SweepOptions::kMinMemoryLimitMb)));
   const std::vector<SweepEpisode> all = spec.episodes();
   std::vector<SweepEpisode> mine;
   for (const SweepEpisode& e : all)
@@ -228,11 +237,12 @@ int run_merge(const SweepOptions& o) {
   fs::create_directories(dir, ec);
   std::vector<nlohmann::json> records;
   {
-    std::ofstream out(dir / "episodes.jsonl");
+    OutputFile out((dir / "episodes.jsonl").string());
     for (const auto& [i, r] : by_index) {
-      out << r.dump() << '\n';
+      out << r.dump() << "\n";
       records.push_back(r);
     }
+    out.commit();
   }
   write_json((dir / "sweep.json").string(), {{"name", spec.name},
                                              {"file", file},
@@ -251,14 +261,16 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
       "sweep", "Run a parameter sweep (isolated episodes, durable results, Wilson intervals)");
   c->add_option("spec", o->spec, "sweep file (YAML)");
   c->add_option("--out", o->out, "output folder: episodes.jsonl, summary.csv, plots");
-  c->add_option("-j,--jobs", o->jobs, "episodes at once (default: all cores)");
+  c->add_option("-j,--jobs", o->jobs, "episodes at once (default: all cores)")
+      ->check(finite_in(0, SweepOptions::kMaxJobs));
   c->add_flag("--resume", o->resume, "run only the episodes missing from --out");
   c->add_flag("--plan", o->plan, "print the number of episodes and a time estimate, run nothing");
   c->add_option("--shard", o->shard, "run the I-th of N deterministic slices: I/N")
       ->capture_default_str();
   c->add_option("--memory-limit-mb", o->memory_limit_mb,
                 "address-space limit per episode (0 = none)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finite_in(0, SweepOptions::kMaxMemoryLimitMb));
   CLI::App* m = c->add_subcommand("merge", "Merge the output folders of a sweep's shards");
   m->add_option("dirs", o->merge_dirs, "shard output folders")->required();
   m->add_option("--out", o->out, "merged output folder")->required();

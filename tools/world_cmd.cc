@@ -1,7 +1,10 @@
 // `roverloop world`: the generated world's statistics and an export of the whole scene, and
 // `roverloop assets`: regenerates the shipped meshes (rover model, rock library).
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
@@ -13,12 +16,46 @@
 #include "sim/world.h"
 #include "tools/commands.h"
 #include "tools/input_error.h"
+#include "tools/output_file.h"
 #include "tools/scenario_io.h"
 
 namespace roverloop {
 namespace fs = std::filesystem;
 
 namespace {
+
+// sim::export_meshes into a private folder beside `path` (under the final file name, so that
+// the companions it names, an OBJ's .mtl or a glTF's .bin, keep their names), then each file
+// through a checked write: the companions first, the file asked for last. Assimp's own writer
+// does not notice a full disk.
+void export_checked(const std::vector<sim::NamedMesh>& meshes, const std::string& path) {
+  const fs::path target(path);
+  const fs::path stage = target.parent_path() /
+                         ("." + target.filename().string() + ".export-" + std::to_string(getpid()));
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } cleanup{stage};
+  std::error_code ec;
+  fs::create_directories(stage, ec);
+  if (ec)
+    throw InputError(path + ": cannot write beside it (" + ec.message() +
+                     "); choose another folder");
+  sim::export_meshes(meshes, (stage / target.filename()).string());
+  auto install = [&](const fs::path& from, const std::string& to) {
+    std::ifstream in(from, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    if (!in.good() && !in.eof()) throw InputError(from.string() + ": cannot read back the export");
+    write_file(to, bytes);
+  };
+  for (const auto& e : fs::directory_iterator(stage))
+    if (e.path().filename() != target.filename())
+      install(e.path(), (target.parent_path() / e.path().filename()).string());
+  install(stage / target.filename(), path);
+}
 
 void print_world(const sim::World& w) {
   const sim::WorldScenario& s = w.scenario();
@@ -128,13 +165,12 @@ int run_world(const WorldOptions& o) {
   const sim::World& world = *built;
   print_world(world);
   if (!o.map_path.empty()) {
-    if (!cv::imwrite(o.map_path, top_down_map(world, 20.0)))
-      throw InputError("--map " + o.map_path + ": cannot write this image (use .png)");
+    write_image(o.map_path, top_down_map(world, 20.0), {}, Sync::kDurable);
     std::printf("wrote %s\n", o.map_path.c_str());
   }
   if (!o.export_path.empty()) {
     try {
-      sim::export_meshes(scene_meshes(world), o.export_path);
+      export_checked(scene_meshes(world), o.export_path);
     } catch (const std::runtime_error& e) {
       throw InputError(std::string("--export ") + e.what());
     }
@@ -163,16 +199,16 @@ sim::Mesh rover_model() {
 
 int run_assets(const std::string& dir) {
   fs::create_directories(fs::path(dir) / "rocks");
-  sim::export_meshes({{"rover", rover_model(), {0.85f, 0.85f, 0.8f}}},
-                     (fs::path(dir) / "rover.obj").string());
+  export_checked({{"rover", rover_model(), {0.85f, 0.85f, 0.8f}}},
+                 (fs::path(dir) / "rover.obj").string());
   std::mt19937_64 rng = sim::make_rng(2024, "asset rocks");
   for (int i = 0; i < 8; ++i) {
     sim::Rock r;
     sim::make_rock_shape(1.0, 0.5, 0.0, i % 3 == 0, rng, r);
     char name[32];
     std::snprintf(name, sizeof name, "rock_%02d.obj", i);
-    sim::export_meshes({{"rock", r.mesh, {0.37f, 0.34f, 0.36f}}},
-                       (fs::path(dir) / "rocks" / name).string());
+    export_checked({{"rock", r.mesh, {0.37f, 0.34f, 0.36f}}},
+                   (fs::path(dir) / "rocks" / name).string());
   }
   std::printf("wrote %s/rover.obj and 8 rocks in %s/rocks/\n", dir.c_str(), dir.c_str());
   return 0;

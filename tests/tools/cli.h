@@ -21,4 +21,19 @@ inline std::pair<int, std::string> run(const std::string& args) {
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
 }
 
+// The same under coreutils' `timeout`: a run that has not ended after `seconds` is killed and
+// its status is 124, so a hang fails the test instead of stalling it.
+inline std::pair<int, std::string> run_within(int seconds, const std::string& args) {
+  std::string out;
+  FILE* p = popen(("timeout -k 5 " + std::to_string(seconds) + " " + std::string(ROVERLOOP_BINARY) +
+                   " " + args + " 2>&1")
+                      .c_str(),
+                  "r");
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
 }  // namespace roverloop::testing_cli

@@ -1,0 +1,213 @@
+// Bad input of every kind ends in one clear message and exit status 2 (1 is for roverloop's
+// own faults); an output that cannot be written is such an error, never reported as written;
+// nothing hangs.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "cli.h"
+
+namespace fs = std::filesystem;
+using roverloop::testing_cli::run;
+using roverloop::testing_cli::run_within;
+
+namespace {
+
+const std::string kScenarios = std::string(ROVERLOOP_SOURCE_DIR) + "/scenarios/";
+const std::string kPlain = kScenarios + "open_plain.yaml";
+constexpr int kBadInput = 2;
+// long enough for any of these commands on a loaded machine; a hang takes forever
+constexpr int kSecondsToEnd = 120;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::path(testing::TempDir()) / ("roverloop_bad_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+fs::path write(const fs::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+  return p;
+}
+
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// A sweep file over open_plain with `extra` appended (valid as it stands).
+fs::path sweep_file(const fs::path& dir, const std::string& extra) {
+  return write(dir / "s.yaml", "name: small\nscenarios: [" + kPlain +
+                                   "]\ngrid:\n  nav.avoid.ttc_threshold_s: [4, 6]\nseeds: 0..1\n" +
+                                   extra);
+}
+
+TEST(BadInputCli, ImagesOnePixelWideOrTallReplayAndEnd) {
+  for (const cv::Size size : {cv::Size(1, 1), cv::Size(1, 50), cv::Size(50, 1), cv::Size(2, 1)}) {
+    const std::string name = std::to_string(size.width) + "x" + std::to_string(size.height);
+    SCOPED_TRACE(name);
+    const fs::path d = fresh_dir("tiny_" + name);
+    fs::create_directories(d / "in");
+    for (int i = 0; i < 3; ++i) {
+      cv::Mat m(size, CV_8U);
+      cv::randu(m, 0, 255);
+      cv::imwrite((d / "in" / (std::to_string(i) + ".png")).string(), m);
+    }
+    auto [st, out] = run_within(kSecondsToEnd, "replay " + (d / "in").string() +
+                                                   " --no-video --out " + (d / "out").string());
+    EXPECT_EQ(st, 0) << out;
+    EXPECT_TRUE(fs::exists(d / "out" / "perception.jsonl"));
+  }
+}
+
+TEST(BadInputCli, CommandLineErrorsExitTwoAndHelpExitsZero) {
+  EXPECT_EQ(run("--help").first, 0);
+  EXPECT_EQ(run("--version").first, 0);
+  EXPECT_EQ(run("run --help").first, 0);
+  for (const char* args : {"", "no-such-command", "run --no-such-flag", "replay --max-frames",
+                           "sweep -j abc", "replay --fps x", "record --frames 1.5"}) {
+    auto [st, out] = run(args);
+    EXPECT_EQ(st, kBadInput) << args << "\n" << out;
+  }
+}
+
+TEST(BadInputCli, AFolderGivenAsAFileExitsTwo) {
+  const fs::path d = fresh_dir("folder");
+  for (const std::string& args :
+       {"run " + d.string(), "world " + d.string(), "sweep " + d.string() + " --plan"}) {
+    auto [st, out] = run(args);
+    EXPECT_EQ(st, kBadInput) << args << "\n" << out;
+    EXPECT_TRUE(has(out, "is a folder")) << out;
+  }
+}
+
+TEST(BadInputCli, AnImageExtensionNoWriterKnowsExitsTwo) {
+  const fs::path d = fresh_dir("ext");
+  auto [st, out] = run("world " + kPlain + " --map " + (d / "map.xyz").string());
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "map.xyz")) << out;
+  EXPECT_FALSE(has(out, "wrote")) << out;
+}
+
+TEST(BadInputCli, SweepTimeoutMustBeAPositiveNumberOfSeconds) {
+  const fs::path d = fresh_dir("timeout");
+  for (const char* v : {"abc", "-1", "0", ".nan", "nan", "[1]", "1e9"}) {
+    auto [st, out] =
+        run("sweep " + sweep_file(d, std::string("timeout_s: ") + v + "\n").string() + " --plan");
+    EXPECT_EQ(st, kBadInput) << v << "\n" << out;
+    EXPECT_TRUE(has(out, "timeout_s")) << out;
+    EXPECT_TRUE(has(out, "s.yaml:")) << out;  // file and line
+  }
+  auto [st, out] = run("sweep " + sweep_file(d, "timeout_s: 30\n").string() + " --plan");
+  EXPECT_EQ(st, 0) << out;
+}
+
+TEST(BadInputCli, NumericOptionsOutOfRangeExitTwo) {
+  const fs::path d = fresh_dir("options");
+  const std::string spec = sweep_file(d, "").string();
+  for (const std::string& args :
+       {"sweep " + spec + " --plan -j -3", "sweep " + spec + " --plan --memory-limit-mb -5",
+        "sweep " + spec + " --plan --memory-limit-mb nan",
+        "sweep " + spec + " --out " + (d / "o").string() + " --memory-limit-mb 1",
+        "record " + kPlain + " --duration -5 --out " + (d / "r").string(),
+        "record " + kPlain + " --duration nan --out " + (d / "r").string(),
+        "record " + kPlain + " --duration 1e9 --out " + (d / "r").string(),
+        "replay --max-frames -1 --out " + (d / "p").string()}) {
+    auto [st, out] = run(args);
+    EXPECT_EQ(st, kBadInput) << args << "\n" << out;
+  }
+  EXPECT_FALSE(fs::exists(d / "r"));  // refused before anything was written
+  EXPECT_FALSE(fs::exists(d / "p"));
+}
+
+TEST(BadInputCli, DuplicateKeysAndSecondDocumentsAreRefused) {
+  const fs::path d = fresh_dir("yaml");
+  const std::string base = "goal:\n  kind: line\n  x_m: 3\n";
+  const fs::path dup = write(d / "dup.yaml", base + "seed: 1\nseed: 2\n");
+  auto [st, out] = run("run " + dup.string() + " --dump-config");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "dup.yaml:5")) << out;
+  EXPECT_TRUE(has(out, "'seed'")) << out;
+
+  const fs::path nested = write(d / "nested.yaml", "goal:\n  kind: line\n  x_m: 3\n  x_m: 4\n");
+  std::tie(st, out) = run("run " + nested.string() + " --dump-config");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "nested.yaml:4")) << out;
+
+  const fs::path two = write(d / "two.yaml", base + "---\nseed: 9\n");
+  std::tie(st, out) = run("run " + two.string() + " --dump-config");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "second YAML document")) << out;
+
+  std::tie(st, out) = run("sweep " + sweep_file(d, "seeds: 0..3\n").string() + " --plan");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "'seeds'")) << out;
+  std::tie(st, out) = run("sweep " + sweep_file(d, "---\nname: other\n").string() + " --plan");
+  EXPECT_EQ(st, kBadInput) << out;
+}
+
+TEST(BadInputCli, ValueMessagesNameTheRealProblemAndPlace) {
+  // a whole number too large for a seed is out of range, not "not whole"
+  auto [st, out] = run("run " + kPlain + " --set seed=18446744073709551616 --dump-config");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "out of range")) << out;
+  // a --set value is blamed on the --set, not on the scenario file's first line
+  std::tie(st, out) = run("run " + kPlain + " --set seed=[1,2] --dump-config");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "--set")) << out;
+  EXPECT_FALSE(has(out, "open_plain.yaml:1")) << out;
+}
+
+// Each output of `run` pointed at a full device: exit 2 naming it, and no "wrote".
+TEST(BadInputCli, RunOutputsThatCannotBeWrittenAreErrors) {
+  for (const char* file : {"summary.json", "perception.jsonl", "map.png", "trajectory.csv"}) {
+    SCOPED_TRACE(file);
+    const fs::path d = fresh_dir("full_run");
+    fs::create_symlink("/dev/full", d / file);
+    auto [st, out] =
+        run("run " + kPlain + " --set limits.max_time_s=1 --no-video -q --out " + d.string());
+    EXPECT_EQ(st, kBadInput) << out;
+    EXPECT_TRUE(has(out, file)) << out;
+    EXPECT_TRUE(has(out, "No space left")) << out;
+    EXPECT_FALSE(has(out, "wrote")) << out;
+    EXPECT_FALSE(fs::exists(d / "summary.json") && std::string(file) != "summary.json");
+  }
+}
+
+TEST(BadInputCli, RecordReplayAndExportOutputsThatCannotBeWrittenAreErrors) {
+  for (const char* file : {"poses.txt", "foe_ttc.csv", "camera.yaml", "meta.json"}) {
+    SCOPED_TRACE(file);
+    const fs::path d = fresh_dir("full_record");
+    fs::create_symlink("/dev/full", d / file);
+    auto [st, out] =
+        run("record " + kScenarios + "rock_ahead.yaml --frames 2 --no-video --out " + d.string());
+    EXPECT_EQ(st, kBadInput) << out;
+    EXPECT_TRUE(has(out, file)) << out;
+  }
+  {
+    const fs::path d = fresh_dir("full_replay");
+    fs::create_symlink("/dev/full", d / "perception.jsonl");
+    auto [st, out] = run("replay --no-video --out " + d.string());
+    EXPECT_EQ(st, kBadInput) << out;
+    EXPECT_TRUE(has(out, "perception.jsonl")) << out;
+    EXPECT_FALSE(has(out, "wrote")) << out;
+  }
+  for (const char* file : {"scene.obj", "scene.ply"}) {
+    SCOPED_TRACE(file);
+    const fs::path d = fresh_dir("full_export");
+    fs::create_symlink("/dev/full", d / file);
+    auto [st, out] = run("world " + kPlain + " --export " + (d / file).string());
+    EXPECT_EQ(st, kBadInput) << out;
+    EXPECT_TRUE(has(out, file)) << out;
+    EXPECT_FALSE(has(out, "wrote")) << out;
+    // no staging folder is left behind
+    size_t n = 0;
+    for (const auto& e : fs::directory_iterator(d)) n += e.path().filename() != file;
+    EXPECT_LE(n, 1u);  // at most the OBJ's .mtl beside it
+  }
+}
+
+}  // namespace
