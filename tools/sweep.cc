@@ -170,6 +170,10 @@ SweepSpec load_sweep(const std::string& path) {
   if (root["seeds"].IsSequence()) {
     for (const YAML::Node& s : root["seeds"]) spec.seeds.push_back(seed_value(s, path));
     if (spec.seeds.empty()) throw InputError(sim::where(path, root["seeds"]) + ": no seeds");
+    const std::set<int> distinct(spec.seeds.begin(), spec.seeds.end());
+    if (distinct.size() != spec.seeds.size())
+      throw InputError(sim::where(path, root["seeds"]) +
+                       ": a seed appears twice in the list; give each once");
   } else {
     spec.seeds = parse_seeds(root["seeds"].Scalar(), sim::where(path, root["seeds"]));
   }
@@ -219,7 +223,10 @@ SweepSpec load_sweep(const std::string& path) {
                          " does not load: " + e.what());
       }
       spec.max_time_s = std::max(spec.max_time_s, s.limits.max_time_s);
-      spec.configs.push_back({static_cast<int>(spec.configs.size()), sc, c});
+      s.seed = 0;  // each episode sets its own
+      const std::string hash =
+          hash_hex(sim::dump_scenario(s) + (spec.score ? "run: --score\n" : "run:\n"));
+      spec.configs.push_back({static_cast<int>(spec.configs.size()), sc, c, hash});
     }
   return spec;
 }

@@ -23,6 +23,9 @@ struct SweepConfig {  // one combination of parameters on one base scenario
   int id = 0;
   std::string scenario;                                     // file path
   std::vector<std::pair<std::string, std::string>> params;  // path, value (the swept ones)
+  // the fully resolved scenario (seed aside) and how it runs: an episode's record carries it,
+  // so a result is never counted for a configuration that has changed since it ran
+  std::string hash;
 };
 
 struct SweepEpisode {

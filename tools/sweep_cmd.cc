@@ -20,6 +20,7 @@
 #include "tools/output_file.h"
 #include "tools/subprocess.h"
 #include "tools/sweep.h"
+#include "tools/sweep_records.h"
 
 namespace roverloop {
 namespace fs = std::filesystem;
@@ -49,20 +50,18 @@ std::pair<int, int> parse_shard(const std::string& s) {
   return {i, n};
 }
 
-// The complete records of episodes.jsonl; a torn last line (a kill during a write) is cut off.
-std::vector<nlohmann::json> read_records(const fs::path& p, bool repair) {
-  std::vector<nlohmann::json> v;
-  std::ifstream in(p, std::ios::binary);
-  if (!in) return v;
-  std::string text((std::istreambuf_iterator<char>(in)), {});
-  in.close();
-  const size_t end = text.rfind('\n');
-  const size_t keep = end == std::string::npos ? 0 : end + 1;
-  if (keep < text.size() && repair) fs::resize_file(p, keep);
-  std::istringstream lines(text.substr(0, keep));
-  for (std::string l; std::getline(lines, l);)
-    if (!l.empty()) v.push_back(nlohmann::json::parse(l));
-  return v;
+// The checked records of a sweep's episodes.jsonl (tools/sweep_records.h); what was dropped is
+// said on stderr.
+std::vector<nlohmann::json> read_records(const SweepSpec& spec, const fs::path& p, bool repair) {
+  const EpisodeLog log = read_episode_log(p, repair);
+  check_episode_log(spec, log, p.string());
+  if (log.duplicates)
+    std::fprintf(stderr, "sweep: %s: %zu duplicated record(s) dropped%s\n", p.c_str(),
+                 log.duplicates, repair ? " from the file" : "");
+  if (log.torn_bytes)
+    std::fprintf(stderr, "sweep: %s: an unfinished last line (%zu bytes) %s\n", p.c_str(),
+                 log.torn_bytes, repair ? "cut off" : "ignored");
+  return log.records;
 }
 
 // Appends one line and makes it durable before the next episode counts as done.
@@ -128,17 +127,17 @@ int run_sweep(const SweepOptions& o) {
       throw InputError(o.out + " holds another sweep or shard (" + old["file"].get<std::string>() +
                        ", shard " + std::to_string(old["shard"].get<int>()) + "/" +
                        std::to_string(old["shards"].get<int>()) + "); choose another --out");
-    if (!o.resume && fs::exists(log) && fs::file_size(log) > 0)
-      throw InputError(o.out +
-                       " already has results: add --resume to finish it, or choose "
-                       "another --out");
   }
+  if (!o.resume && fs::exists(log) && fs::file_size(log) > 0)
+    throw InputError(o.out +
+                     " already has results: add --resume to finish it, or choose "
+                     "another --out");
+  // checked before this folder is labelled with the sweep: its results must be this sweep's
+  std::vector<nlohmann::json> records = read_records(spec, log, true);
   std::error_code ec;
   fs::create_directories(dir / "episodes", ec);
   if (ec) throw InputError(o.out + ": cannot create the output folder");
   write_json(meta.string(), identity);
-
-  std::vector<nlohmann::json> records = read_records(log, true);
   std::map<std::string, bool> done;
   for (const auto& r : records) done[r["key"]] = true;
   std::vector<SweepEpisode> todo;
@@ -170,8 +169,9 @@ int run_sweep(const SweepOptions& o) {
   run_jobs(list, jobs, [&](size_t i, const ProcessResult& pr) {
     const SweepEpisode& e = todo[i];
     const SweepConfig& c = spec.configs[static_cast<size_t>(e.config)];
-    nlohmann::json rec = {{"index", e.index}, {"key", e.key()},         {"config", e.config},
-                          {"seed", e.seed},   {"scenario", c.scenario}, {"wall_s", pr.wall_s}};
+    nlohmann::json rec = {{"index", e.index},   {"key", e.key()},         {"config", e.config},
+                          {"seed", e.seed},     {"scenario", c.scenario}, {"config_hash", c.hash},
+                          {"wall_s", pr.wall_s}};
     nlohmann::json params = nlohmann::json::object();
     for (const auto& [p, v] : c.params) params[p] = v;
     rec["params"] = params;
@@ -206,6 +206,7 @@ int run_merge(const SweepOptions& o) {
   if (o.out.empty()) throw InputError("sweep merge: --out DIR is required");
   std::string file, hash;
   std::map<int, nlohmann::json> by_index;
+  std::vector<fs::path> logs;
   std::set<int> shards_seen;
   int shards = 0;
   for (const std::string& d : o.merge_dirs) {
@@ -221,13 +222,15 @@ int run_merge(const SweepOptions& o) {
                        ", hash " + m["hash"].get<std::string>() + " != " + hash + ")");
     }
     shards_seen.insert(m["shard"].get<int>());
-    for (const nlohmann::json& r : read_records(fs::path(d) / "episodes.jsonl", false))
-      by_index[r["index"].get<int>()] = r;
+    logs.push_back(fs::path(d) / "episodes.jsonl");
   }
   const SweepSpec spec = load_sweep(file);
   if (spec.hash != hash)
     throw InputError(file + " has changed since the shards ran (hash " + spec.hash + " != " + hash +
                      ")");
+  for (const fs::path& l : logs)
+    for (const nlohmann::json& r : read_records(spec, l, false))
+      by_index.emplace(r["index"].get<int>(), r);  // a shard given twice counts once
   const size_t total = spec.episodes().size();
   if (by_index.size() != total)
     std::fprintf(stderr, "sweep merge: %zu of %zu episodes present (%zu shards of %d given)\n",

@@ -228,4 +228,55 @@ TEST(Sweep, AnEpisodeThatBlowsUpItsMemoryIsRecordedAsOutOfMemory) {
   EXPECT_EQ(oom, 9);
 }
 
+// Results are keyed by the configuration they ran with: another sweep file's grid or an edited
+// base scenario is refused on --resume, a duplicated line counts once, a corrupt one is named.
+TEST(Sweep, ResumeChecksEveryRecordAgainstTheSweepAsItIsNow) {
+  const fs::path d = dir("integrity");
+  const fs::path base = d / "base.yaml";
+  fs::copy_file(kPlain, base);
+  auto spec_with = [&](const std::string& name, const std::string& values) {
+    const fs::path p = d / (name + ".yaml");
+    std::ofstream(p) << "name: " << name << "\nscenarios: [base.yaml]\n"
+                     << "grid:\n  rover.max_speed_mps: " << values << "\nseeds: 0..1\n"
+                     << "set: [limits.max_time_s=1, world.terrain.size_m=12, "
+                     << "camera.shadow_map_px=0]\n";
+    return p;
+  };
+  const fs::path a = spec_with("a", "[0.1, 0.2]"), b = spec_with("b", "[0.15, 0.25]");
+  const fs::path out = d / "out", log = out / "episodes.jsonl";
+  auto [st, text] = run("sweep " + a.string() + " --jobs 2 --out " + out.string());
+  ASSERT_EQ(st, 0) << text;
+  const std::string good = slurp(log), summary = slurp(out / "summary.csv");
+
+  // another sweep file's parameters under the same keys, with sweep.json gone
+  fs::remove(out / "sweep.json");
+  std::tie(st, text) = run("sweep " + b.string() + " --resume --out " + out.string());
+  EXPECT_EQ(st, 2) << text;
+  EXPECT_NE(text.find("ran with another configuration"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out / "sweep.json")) << "the folder is not relabelled";
+
+  // the base scenario edited since
+  { std::ofstream(base, std::ios::app) << "camera: {fps: 5}\n"; }
+  std::tie(st, text) = run("sweep " + a.string() + " --resume --out " + out.string());
+  EXPECT_EQ(st, 2) << text;
+  EXPECT_NE(text.find("base.yaml"), std::string::npos) << text;
+  fs::remove(base);
+  fs::copy_file(kPlain, base);
+
+  // a duplicated line: dropped, the summary as before
+  const std::string first = good.substr(0, good.find('\n') + 1);
+  std::ofstream(log) << first << good;
+  std::tie(st, text) = run("sweep " + a.string() + " --resume --out " + out.string());
+  EXPECT_EQ(st, 0) << text;
+  EXPECT_NE(text.find("1 duplicated record(s) dropped"), std::string::npos) << text;
+  EXPECT_EQ(slurp(out / "summary.csv"), summary);
+  EXPECT_EQ(slurp(log), good);
+
+  // a corrupt line in the middle: named by file and line, nothing run or rewritten
+  std::ofstream(log) << first << "not json\n" << good.substr(first.size());
+  std::tie(st, text) = run("sweep " + a.string() + " --resume --out " + out.string());
+  EXPECT_EQ(st, 2) << text;
+  EXPECT_NE(text.find("episodes.jsonl:2:"), std::string::npos) << text;
+}
+
 }  // namespace
