@@ -2,7 +2,10 @@
 
 #include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
 
+#include <cctype>
+#include <cmath>
 #include <filesystem>
+#include <sstream>
 #include <stdexcept>
 
 #include "sim/random.h"
@@ -21,6 +24,30 @@ void check(const WorldScenario& s) {
   const CraterParams& c = s.world.terrain.craters;
   if (c.density_per_m2 > 0 && c.d_min_m >= c.d_max_m)
     fail("world.terrain.craters.d_min_m must be smaller than d_max_m");
+  // the name becomes an output folder (runs/<name>-<seed>): one plain path component
+  for (const char ch : s.name)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '.' && ch != '_' && ch != '-')
+      fail("name = '" + s.name +
+           "' cannot name an output folder: use letters, digits, '.', '_' and '-' only");
+  if (!s.name.empty() && s.name.front() == '.')
+    fail("name = '" + s.name + "' must not start with '.' (it names an output folder)");
+  // The contact springs are integrated explicitly at the physics rate (semi-implicit Euler):
+  // a damped spring of natural frequency w and damping ratio z is stable with the step h only
+  // while (w h)^2 + 4 z (w h) < 4, i.e. w h < 2 (sqrt(z^2 + 1) - z). Past that the rover is
+  // flung off the ground at its first contact, which would read as a tipped rover.
+  const double z = s.rover.suspension_damping;
+  const double max_wh = 2 * (std::sqrt(z * z + 1) - z);
+  const double wh = 2 * M_PI * s.rover.suspension_hz / s.physics.rate_hz;
+  if (wh >= max_wh) {
+    std::ostringstream os;
+    os.precision(3);
+    os << "rover.suspension_hz = " << s.rover.suspension_hz
+       << " is too stiff for physics.rate_hz = " << s.physics.rate_hz << " (damping " << z
+       << "): the contact springs would be unstable; give suspension_hz below "
+       << max_wh * s.physics.rate_hz / (2 * M_PI) << " or physics.rate_hz above "
+       << 2 * M_PI * s.rover.suspension_hz / max_wh;
+    fail(os.str());
+  }
   const double half = 0.5 * s.world.terrain.size_m;
   if (std::fabs(s.rover.start.x_m) > half - 1 || std::fabs(s.rover.start.y_m) > half - 1)
     fail("rover.start must lie at least 1 m inside the terrain (world.terrain.size_m / 2 = " +

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -24,9 +25,14 @@ pid_t start(const Job& j) {
   std::vector<char*> argv;
   for (const std::string& a : j.argv) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed: cannot start a child process");
   if (pid == 0) {  // child: redirect, then exec; only async-signal-safe calls from here
+    // dies with the batch: a killed sweep or regress leaves no episode running on (and if the
+    // parent died before this line, the child is already an orphan: it ends at once)
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);
     auto redirect = [](const std::string& path, int fd) {
       if (path.empty()) return;
       const int f = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);

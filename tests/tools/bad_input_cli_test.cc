@@ -210,4 +210,20 @@ TEST(BadInputCli, RecordReplayAndExportOutputsThatCannotBeWrittenAreErrors) {
   }
 }
 
+TEST(BadInputCli, ANameThatIsNotOneFolderAndASpringTooStiffAreRefused) {
+  auto [st, out] = run("run " + kPlain + " --set name=../../x --dump-config");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "cannot name an output folder")) << out;
+  std::tie(st, out) = run("run " + kPlain + " --set name=.hidden --dump-config");
+  EXPECT_EQ(st, kBadInput) << out;
+  // at 240 Hz physics a 100 Hz spring flings the rover off at its first contact ("tipped")
+  std::tie(st, out) = run("run " + kPlain + " --set rover.suspension_hz=100 --dump-config");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "rover.suspension_hz = 100 is too stiff")) << out;
+  // the same spring at a physics rate that integrates it is fine
+  std::tie(st, out) = run(
+      "run " + kPlain + " --set rover.suspension_hz=100 --set physics.rate_hz=2000 --dump-config");
+  EXPECT_EQ(st, 0) << out;
+}
+
 }  // namespace

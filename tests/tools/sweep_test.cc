@@ -13,6 +13,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "cli.h"
@@ -277,6 +278,69 @@ TEST(Sweep, ResumeChecksEveryRecordAgainstTheSweepAsItIsNow) {
   std::tie(st, text) = run("sweep " + a.string() + " --resume --out " + out.string());
   EXPECT_EQ(st, 2) << text;
   EXPECT_NE(text.find("episodes.jsonl:2:"), std::string::npos) << text;
+}
+
+// (pid, state) of the processes whose parent is `parent`, from /proc
+std::vector<std::pair<pid_t, char>> children_of(pid_t parent) {
+  std::vector<std::pair<pid_t, char>> v;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "stat");
+    const std::string stat((std::istreambuf_iterator<char>(in)), {});
+    const size_t close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 2));
+    char state = 0;
+    pid_t ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == parent) v.push_back({std::stoi(name), state});
+  }
+  return v;
+}
+
+bool gone(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  const std::string stat((std::istreambuf_iterator<char>(in)), {});
+  const size_t close = stat.rfind(')');
+  return close == std::string::npos || stat.substr(close + 2, 1) == "Z";  // reaped or a zombie
+}
+
+// A sweep killed with SIGKILL takes its running episodes with it (one of them hangs forever).
+TEST(Sweep, KillNineOfTheSweepEndsItsRunningEpisodes) {
+  const fs::path d = dir("orphans");
+  const fs::path spec = d / "s.yaml";
+  std::ofstream(spec) << "name: orphans\nscenarios: [" << kPlain << "]\n"
+                      << "grid:\n  rover.max_speed_mps: [0.1]\nseeds: [5, 6]\n";
+  setenv("ROVERLOOP_TEST_HANG_SEED", "5", 1);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string o = (d / "out").string(), s = spec.string();
+    freopen("/dev/null", "w", stderr);
+    freopen("/dev/null", "w", stdout);
+    execl(ROVERLOOP_BINARY, ROVERLOOP_BINARY, "sweep", s.c_str(), "--jobs", "2", "--out", o.c_str(),
+          nullptr);
+    _exit(127);
+  }
+  unsetenv("ROVERLOOP_TEST_HANG_SEED");
+  std::vector<std::pair<pid_t, char>> kids;
+  for (int i = 0; i < 400 && kids.size() < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    kids = children_of(pid);
+  }
+  ASSERT_EQ(kids.size(), 2u) << "the sweep started its two episodes";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // past the children's exec
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  bool all_gone = false;
+  for (int i = 0; i < 200 && !all_gone; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    all_gone = true;
+    for (const auto& [k, state] : kids) all_gone &= gone(k);
+  }
+  for (const auto& [k, state] : kids) kill(k, SIGKILL);  // (tidy up when the test fails)
+  EXPECT_TRUE(all_gone) << "an episode outlived its sweep by 5 s";
 }
 
 }  // namespace
