@@ -51,6 +51,9 @@ add_dependencies(replay_cli_test roverloop)
 roverloop_test(output_file_test SOURCES tools/output_file_test.cc LIBS roverloop::io)
 roverloop_test(bad_input_cli_test SOURCES tools/bad_input_cli_test.cc LIBS roverloop::io LABEL cli)
 add_dependencies(bad_input_cli_test roverloop)
+roverloop_test(output_status_cli_test SOURCES tools/output_status_cli_test.cc
+               LIBS roverloop::io opencv_videoio LABEL cli)
+add_dependencies(output_status_cli_test roverloop)
 
 # the regression suite: every scenario with an expect: outcome, in parallel child processes
 add_test(NAME regress_suite

@@ -2,6 +2,7 @@
 add_library(roverloop_io STATIC
   frame_source.cc
   output_file.cc
+  run_status.cc
   perception_log.cc
   synthetic.cc
   video_writer.cc)

@@ -18,6 +18,7 @@
 #include "tools/episode_io.h"
 #include "tools/input_error.h"
 #include "tools/output_file.h"
+#include "tools/run_status.h"
 #include "tools/scenario_io.h"
 #include "tools/sequence_writer.h"
 #include "tools/sweep.h"
@@ -95,6 +96,15 @@ struct Sequence {
   fs::path dir;
 };
 
+// What a recording writes into its folder (meta.json first: it says whether the rest is whole),
+// and the folders of the sequences of --vary and --seeds.
+const std::vector<std::string> kRecordOutputs = {
+    "meta.json",         "frames",    "rgb",        "gray",           "depth",       "depth_npy",
+    "instances",         "flow",      "flow_valid", "poses.txt",      "foe_ttc.csv", "camera.yaml",
+    "contact_sheet.png", "video.mp4", "video.avi",  "trajectory.csv", "rocks.csv",   "index.json",
+    "index.csv"};
+const char* const kSequenceFolders = "seq_[0-9]{4}";
+
 nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
   std::vector<std::string> set = base_overrides(o);
   set.insert(set.end(), q.overrides.begin(), q.overrides.end());
@@ -121,7 +131,7 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
     if (tty && written % 10 == 0)
       std::fprintf(stderr, "\rrecord: %s  frame %d  t %.1f s", q.dir.filename().c_str(), written,
                    v.row.t_s);
-    return o.frames <= 0 || written < o.frames;
+    return (o.frames <= 0 || written < o.frames) && stop_signal() == 0;
   };
   sim::EpisodeResult res;
   try {
@@ -130,6 +140,14 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
     throw InputError(o.scenario + ": " + e.what());
   }
   if (tty) std::fprintf(stderr, "\n");
+  // stopped by SIGINT or SIGTERM (not by --frames, nor with its last frame): interrupted
+  const bool by_observer = res.cause.rfind("the observer ended", 0) == 0;  // (sim/episode.cc)
+  const int stopped_by = by_observer && !(o.frames > 0 && written >= o.frames) ? stop_signal() : 0;
+  if (stopped_by) {
+    res.outcome = "interrupted";
+    res.cause = std::string("interrupted by ") + signal_name(stopped_by) + " after " +
+                std::to_string(written) + " frames";
+  }
   if (seq) seq->finish();
   write_trajectory_csv((q.dir / "trajectory.csv").string(), res.trajectory);
   const sim::Intrinsics K = sim::Intrinsics::from(sc.camera);
@@ -144,6 +162,8 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
   meta["duration_s"] = res.end_time_s;
   meta["outcome"] = res.outcome;
   meta["cause"] = res.cause;
+  meta["status"] = stopped_by ? kStatusInterrupted : kStatusComplete;
+  if (stopped_by) meta["interrupted_by"] = signal_name(stopped_by);
   meta["score"] = score_json(score.summary(res.metrics.distance_m));
   meta["camera"] = {{"width", K.width}, {"height", K.height}, {"fx", K.fx},
                     {"fy", K.fy},       {"cx", K.cx},         {"cy", K.cy},
@@ -170,12 +190,14 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
           {"seed", sc.seed},
           {"frames", written},
           {"outcome", res.outcome},
+          {"status", meta["status"]},
           {"duration_s", res.end_time_s},
           {"wall_s", res.timing.wall_s},
           {"score", meta["score"]}};
 }
 
-int run_record(const RecordOptions& o) {
+// `current_dir` is the folder being written (so that an error marks it failed).
+int run_record(const RecordOptions& o, std::string& current_dir) {
   if (o.frames < 0) throw InputError("--frames must be 0 (no limit) or more");
   // the combinations: the product of every --vary axis and the seeds
   std::vector<Overrides> combos{{}};
@@ -216,9 +238,22 @@ int run_record(const RecordOptions& o) {
     std::snprintf(name, sizeof name, "seq_%04zu", i);
     seqs.push_back({sets[i], sets.size() == 1 ? fs::path(o.out) : fs::path(o.out) / name});
   }
+  // an earlier recording's frames, sequences or video would pass for this one's
+  const int removed = remove_earlier_outputs(o.out, kRecordOutputs, kSequenceFolders);
+  if (removed)
+    std::fprintf(stderr,
+                 "record: removed %d file(s) and folder(s) of an earlier recording from %s\n",
+                 removed, o.out.c_str());
+  install_stop_handlers();  // SIGINT, SIGTERM: the sequence ends after the frame under way
   const bool tty = isatty(fileno(stderr));
   nlohmann::json index = nlohmann::json::array();
-  for (size_t i = 0; i < seqs.size(); ++i) {
+  for (size_t i = 0; i < seqs.size() && stop_signal() == 0; ++i) {
+    std::error_code ec;
+    fs::create_directories(seqs[i].dir, ec);
+    if (ec)
+      throw InputError(seqs[i].dir.string() + ": cannot create the output folder (" + ec.message() +
+                       ")");
+    current_dir = seqs[i].dir.string();
     if (seqs.size() > 1)
       std::fprintf(stderr, "record: sequence %zu/%zu %s\n", i + 1, seqs.size(),
                    nlohmann::json(seqs[i].overrides).dump().c_str());
@@ -240,6 +275,13 @@ int run_record(const RecordOptions& o) {
           << e["outcome"].get<std::string>() << ",\"" << csv_quoted(e["overrides"].dump())
           << "\"\n";
     write_file((fs::path(o.out) / "index.csv").string(), csv.str());
+  }
+  if (stop_signal()) {
+    std::printf(
+        "interrupted by %s: %zu of %zu sequence(s) recorded, the last one up to its "
+        "frame under way (meta.json status: interrupted)\n",
+        signal_name(stop_signal()), index.size(), seqs.size());
+    return kInterruptedStatusBase + stop_signal();
   }
   return 0;
 }
@@ -265,7 +307,16 @@ void add_record_command(CLI::App& app, int& exit_code) {
                 "camera preset: webcam, hazcam (1024 px, 124 deg), hazcam-half");
   c->add_flag("--npy", o->npy, "also write depth as float32 NumPy .npy (metres)");
   c->add_flag("--no-video", o->no_video, "do not write video.mp4");
-  c->callback([o, &exit_code] { exit_code = run_record(*o); });
+  c->callback([o, &exit_code] {
+    std::string current_dir;
+    try {
+      exit_code = run_record(*o, current_dir);
+    } catch (const std::exception& e) {
+      if (!current_dir.empty())
+        mark_failed((fs::path(current_dir) / "meta.json").string(), e.what());
+      throw;
+    }
+  });
 }
 
 }  // namespace roverloop

@@ -19,6 +19,7 @@
 #include "tools/frame_source.h"
 #include "tools/output_file.h"
 #include "tools/perception_log.h"
+#include "tools/run_status.h"
 #include "tools/synthetic.h"
 #include "tools/video_writer.h"
 
@@ -86,6 +87,8 @@ int run_replay(const ReplayOptions& o) {
   }
 
   fs::create_directories(o.out);
+  // an earlier replay's log, video or overlay frames would pass for this one's
+  remove_earlier_outputs(o.out, {"perception.jsonl", "overlay.mp4", "overlay.avi", "overlay"});
   if (o.frames_png) fs::create_directories(fs::path(o.out) / "overlay");
   const fs::path log_path = fs::path(o.out) / "perception.jsonl";
   OutputFile log(log_path.string());

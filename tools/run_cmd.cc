@@ -24,6 +24,7 @@
 #include "tools/map_view.h"
 #include "tools/output_file.h"
 #include "tools/perception_log.h"
+#include "tools/run_status.h"
 #include "tools/scenario_io.h"
 #include "tools/video_writer.h"
 
@@ -55,7 +56,8 @@ void mark_score(const nav::Decision& d, const sim::FrameScore& f, const sim::Sco
                 f.trigger_true ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
 }
 
-int run_run(const RunOptions& o) {
+// `out_dir` is set once the output folder exists (so that an error after it marks it failed).
+int run_run(const RunOptions& o, std::string& out_dir) {
   const sim::Scenario sc = load_scenario(o.scenario, o.set, true);
   if (o.dump_config) {
     std::cout << sim::dump_scenario(sc);
@@ -84,6 +86,16 @@ int run_run(const RunOptions& o) {
   fs::create_directories(out, ec);
   if (ec) throw InputError(out + ": cannot create the output folder (" + ec.message() + ")");
   const fs::path dir(out);
+  out_dir = out;
+  // an earlier run's files would pass for this one's (summary.json first: no summary, no
+  // claim that the folder is complete)
+  const int removed =
+      remove_earlier_outputs(dir, {"summary.json", "trajectory.csv", "perception.jsonl", "map.png",
+                                   "overlay.mp4", "overlay.avi"});
+  if (removed && !o.quiet)
+    std::fprintf(stderr, "run: removed %d file(s) of an earlier run from %s\n", removed,
+                 out.c_str());
+  install_stop_handlers();  // SIGINT, SIGTERM: the episode ends after the frame under way
   OutputFile perception((dir / "perception.jsonl").string());
 
   std::unique_ptr<VideoWriter> video;
@@ -119,7 +131,7 @@ int run_run(const RunOptions& o) {
                   cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
       video->write(side);
     }
-    return true;
+    return stop_signal() == 0;
   };
   auto progress = [&](double t) {
     if (o.quiet || t < next_report) return;
@@ -143,7 +155,17 @@ int run_run(const RunOptions& o) {
   if (tty && !o.quiet) std::fprintf(stderr, "\n");
   if (video) video->close();
 
+  // a signal that came with the episode's last frame changes nothing: it ended anyway
+  const int stopped_by =
+      res.cause.rfind("the observer ended", 0) == 0 ? stop_signal() : 0;  // (sim/episode.cc)
+  if (stopped_by) {
+    res.outcome = "interrupted";
+    res.cause = std::string("interrupted by ") + signal_name(stopped_by) +
+                " at t = " + std::to_string(res.end_time_s) + " s";
+  }
   nlohmann::json summary = summary_json(res, sc, o.scenario);
+  summary["status"] = stopped_by ? kStatusInterrupted : kStatusComplete;
+  if (stopped_by) summary["interrupted_by"] = signal_name(stopped_by);
   if (score) summary["score"] = score_json(score->summary(res.metrics.distance_m));
   perception.commit();
   write_trajectory_csv((dir / "trajectory.csv").string(), res.trajectory);
@@ -172,6 +194,11 @@ int run_run(const RunOptions& o) {
   if (score) print_score(summary["score"]);
   std::printf("wrote %s/ (summary.json trajectory.csv perception.jsonl map.png%s)\n", out.c_str(),
               video ? " overlay.mp4" : "");
+  if (stopped_by) {
+    std::printf("interrupted by %s: the files hold the episode up to t = %.1f s\n",
+                signal_name(stopped_by), res.end_time_s);
+    return kInterruptedStatusBase + stopped_by;
+  }
   return 0;
 }
 
@@ -190,7 +217,15 @@ void add_run_command(CLI::App& app, int& exit_code) {
   c->add_flag("--score", o->score,
               "judge each perception stage against the renderer's ground truth (summary.json "
               "score, perception.jsonl, overlay marks)");
-  c->callback([o, &exit_code] { exit_code = run_run(*o); });
+  c->callback([o, &exit_code] {
+    std::string out_dir;
+    try {
+      exit_code = run_run(*o, out_dir);
+    } catch (const std::exception& e) {
+      if (!out_dir.empty()) mark_failed((fs::path(out_dir) / "summary.json").string(), e.what());
+      throw;
+    }
+  });
 }
 
 }  // namespace roverloop

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -173,7 +174,12 @@ TEST(BadInputCli, RunOutputsThatCannotBeWrittenAreErrors) {
     EXPECT_TRUE(has(out, file)) << out;
     EXPECT_TRUE(has(out, "No space left")) << out;
     EXPECT_FALSE(has(out, "wrote")) << out;
-    EXPECT_FALSE(fs::exists(d / "summary.json") && std::string(file) != "summary.json");
+    if (std::string(file) != "summary.json") {  // the folder says it failed, and why
+      std::ifstream in(d / "summary.json");
+      const nlohmann::json summary = nlohmann::json::parse(in);
+      EXPECT_EQ(summary["status"], "failed");
+      EXPECT_TRUE(has(summary["error"], file)) << summary.dump();
+    }
   }
 }
 
