@@ -941,7 +941,9 @@ void Renderer::draw_scene(const View& view_pose) {
     // full detail, a coarse stand-in under rock_coarse_px, left out under rock_min_px
     common(gl_->object_program, gl_->rocks, &identity, kMaterialRock);
     for (const auto& [d, tile] : shown) {
-      auto rocks_over = [&](double px) {  // how many of the tile's rocks project over px
+      // how many of the tile's rocks project over px (the bindings captured by copy: Clang 14
+      // cannot capture structured bindings)
+      auto rocks_over = [&, d = d, tile = tile](double px) {
         const float d_min = static_cast<float>(px) * d / fx;
         return static_cast<size_t>(std::partition_point(tile->diameters.begin(),
                                                         tile->diameters.end(),

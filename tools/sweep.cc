@@ -101,6 +101,20 @@ double timeout_value(const YAML::Node& n, const std::string& file) {
   return v;
 }
 
+// refuses a grid that an axis of `values` would grow past SweepSpec::kMaxConfigurations,
+// before the product is built
+void check_grid_size(size_t configurations, size_t values, const YAML::Node& at,
+                     const std::string& file) {
+  if (static_cast<double>(configurations) * static_cast<double>(values) <=
+      SweepSpec::kMaxConfigurations)
+    return;
+  std::ostringstream os;
+  os << sim::where(file, at) << ": the grid grows past " << SweepSpec::kMaxConfigurations
+     << " configurations here (" << configurations << " x " << values
+     << "); split the sweep into several files, or use fewer values";
+  throw InputError(os.str());
+}
+
 // one seed of a seeds list: a whole number 0 .. 2^31 - 1
 int seed_value(const YAML::Node& n, const std::string& file) {
   long long v = -1;
@@ -118,7 +132,9 @@ int seed_value(const YAML::Node& n, const std::string& file) {
 
 }  // namespace
 
-SweepSpec load_sweep(const std::string& path) {
+namespace {
+
+SweepSpec read_sweep(const std::string& path) {
   SweepSpec spec;
   spec.file = path;
   if (fs::is_directory(path))
@@ -189,10 +205,16 @@ SweepSpec load_sweep(const std::string& path) {
       std::vector<Overrides> axis;
       for (const std::string& v : axis_values(kv.second, path, p)) axis.push_back({{p, v}});
       spec.axes.push_back(p);
+      check_grid_size(combos.size(), axis.size(), kv.second, path);
       extend_product(combos, axis);
     }
+  if (root["zip"] && !root["zip"].IsSequence())
+    throw InputError(sim::where(path, root["zip"]) +
+                     ": zip is a list of groups, each mapping paths to lists of one length");
   if (root["zip"])
     for (const YAML::Node& group : root["zip"]) {
+      if (!group.IsMap())
+        throw InputError(sim::where(path, group) + ": each zip group maps paths to lists");
       size_t len = 0;
       std::vector<std::pair<std::string, std::vector<std::string>>> cols;
       for (const auto& kv : group) {
@@ -205,11 +227,26 @@ SweepSpec load_sweep(const std::string& path) {
       std::vector<Overrides> axis(len);
       for (size_t i = 0; i < len; ++i)
         for (const auto& [p, vals] : cols) axis[i].push_back({p, vals[i]});
+      check_grid_size(combos.size(), axis.size(), group, path);
       if (!axis.empty()) extend_product(combos, axis);
     }
   if (spec.axes.empty())
     throw InputError(path + ": the grid is empty: give grid: {path.to.field: [v1, v2]} (or zip)");
 
+  // counted before anything is built: configurations x scenarios x seeds
+  const double episodes = static_cast<double>(combos.size()) *
+                          static_cast<double>(scenarios.size()) *
+                          static_cast<double>(spec.seeds.size());
+  if (static_cast<double>(combos.size()) * static_cast<double>(scenarios.size()) >
+          SweepSpec::kMaxConfigurations ||
+      episodes > SweepSpec::kMaxEpisodes) {
+    std::ostringstream os;
+    os << path << ": " << combos.size() * scenarios.size() << " configurations x "
+       << spec.seeds.size() << " seeds = " << episodes << " episodes; a sweep has at most "
+       << SweepSpec::kMaxConfigurations << " configurations and " << SweepSpec::kMaxEpisodes
+       << " episodes: split it into several sweep files, or use fewer values or seeds";
+    throw InputError(os.str());
+  }
   // every configuration must load: unknown paths and bad values are found now
   for (const std::string& sc : scenarios)
     for (const auto& c : combos) {
@@ -229,6 +266,18 @@ SweepSpec load_sweep(const std::string& path) {
       spec.configs.push_back({static_cast<int>(spec.configs.size()), sc, c, hash});
     }
   return spec;
+}
+
+}  // namespace
+
+SweepSpec load_sweep(const std::string& path) {
+  try {
+    return read_sweep(path);
+  } catch (const YAML::Exception& e) {  // a value where a list or mapping belongs, or the reverse
+    throw InputError(path + (e.mark.line >= 0 ? ":" + std::to_string(e.mark.line + 1) : "") +
+                     ": not the structure of a sweep file (" + e.msg +
+                     "); see scenarios/sweeps/ for examples");
+  }
 }
 
 namespace {

@@ -45,6 +45,10 @@ struct SweepSpec {
   static constexpr double kMinTimeoutS = 1;       // shorter: every episode would "hang" in set-up
   static constexpr double kMaxTimeoutS = 604800;  // one week
   double timeout_s = 600;                         // kMinTimeoutS .. kMaxTimeoutS
+  // a sweep's size: every configuration is loaded (about a millisecond each) and every episode
+  // listed before anything runs; a million episodes are months of machine time
+  static constexpr double kMaxConfigurations = 100000;
+  static constexpr double kMaxEpisodes = 1000000;
   bool score = false;     // episodes run with the perception scorecard (run --score)
   double max_time_s = 0;  // the longest episode limit over the configurations (for --plan)
   std::vector<SweepEpisode> episodes() const;

@@ -232,4 +232,21 @@ TEST(BadInputCli, ANameThatIsNotOneFolderAndASpringTooStiffAreRefused) {
   EXPECT_EQ(st, 0) << out;
 }
 
+// A grid of 10^10 configurations is counted and refused, not built (it ran out of memory), and
+// a sweep file of the wrong structure is bad input, not an internal error.
+TEST(BadInputCli, AHugeOrMisshapenSweepIsRefusedBeforeItIsBuilt) {
+  const fs::path d = fresh_dir("huge");
+  std::string grid = "grid:\n";
+  for (int a = 0; a < 10; ++a) grid += "  axis" + std::to_string(a) + ": [0,1,2,3,4,5,6,7,8,9]\n";
+  write(d / "huge.yaml", "scenarios: [" + kPlain + "]\nseeds: 0..1\n" + grid);
+  auto [st, out] = run_within(kSecondsToEnd, "sweep " + (d / "huge.yaml").string() + " --plan");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "configurations")) << out;
+  for (const std::string& extra :
+       {std::string("zip: 3\n"), std::string("zip: [[1, 2]]\n"), std::string("score: [1]\n")}) {
+    std::tie(st, out) = run("sweep " + sweep_file(d, extra).string() + " --plan");
+    EXPECT_EQ(st, kBadInput) << extra << out;
+  }
+}
+
 }  // namespace
