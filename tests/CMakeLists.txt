@@ -45,6 +45,7 @@ roverloop_test(sweep_test SOURCES tools/sweep_test.cc ${PROJECT_SOURCE_DIR}/tool
                LABEL scenario)
 roverloop_test(sweep_records_test SOURCES tools/sweep_records_test.cc
                ${PROJECT_SOURCE_DIR}/tools/sweep_records.cc ${PROJECT_SOURCE_DIR}/tools/sweep.cc
+               ${PROJECT_SOURCE_DIR}/tools/stats.cc
                ${PROJECT_SOURCE_DIR}/tools/scenario_io.cc LIBS roverloop::sim roverloop::io)
 add_dependencies(sweep_test roverloop)
 add_dependencies(replay_cli_test roverloop)

@@ -15,6 +15,7 @@ endfunction()
 
 set(tools ${PROJECT_SOURCE_DIR}/tools)
 roverloop_fuzzer(fuzz_scenario ${tools}/scenario_io.cc)
-roverloop_fuzzer(fuzz_sweep ${tools}/sweep.cc ${tools}/scenario_io.cc)
+roverloop_fuzzer(fuzz_sweep ${tools}/sweep.cc ${tools}/stats.cc ${tools}/scenario_io.cc)
 roverloop_fuzzer(fuzz_frames)
-roverloop_fuzzer(fuzz_episode_log ${tools}/sweep_records.cc ${tools}/sweep.cc ${tools}/scenario_io.cc)
+roverloop_fuzzer(fuzz_episode_log ${tools}/sweep_records.cc ${tools}/sweep.cc ${tools}/stats.cc
+                 ${tools}/scenario_io.cc)
