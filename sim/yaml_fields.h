@@ -51,10 +51,12 @@ class YamlReader {
       } catch (const YAML::Exception&) {
         fail(n, s.name, "must be a number, got '" + n.Scalar() + "'");
       }
+      // the range first: a whole number too large for the type is out of range, and only a
+      // value within it can be converted to test whether it is whole
+      if (!config::in_range(s, v)) fail(n, s.name, "= " + n.Scalar() + " " + config::range_rule(s));
       if constexpr (std::is_integral_v<T>)
         if (v != static_cast<double>(static_cast<long long>(v)))
           fail(n, s.name, "must be a whole number, got " + n.Scalar());
-      if (!config::in_range(s, v)) fail(n, s.name, "= " + n.Scalar() + " " + config::range_rule(s));
       value = static_cast<T>(v);
     }
   }

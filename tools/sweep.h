@@ -23,6 +23,9 @@ struct SweepConfig {  // one combination of parameters on one base scenario
   int id = 0;
   std::string scenario;                                     // file path
   std::vector<std::pair<std::string, std::string>> params;  // path, value (the swept ones)
+  // the fully resolved scenario (seed aside) and how it runs: an episode's record carries it,
+  // so a result is never counted for a configuration that has changed since it ran
+  std::string hash;
 };
 
 struct SweepEpisode {
@@ -38,7 +41,14 @@ struct SweepSpec {
   std::vector<SweepConfig> configs;
   std::vector<int> seeds;
   std::vector<std::string> axes;  // swept parameter paths, grid first, in file order
-  double timeout_s = 600;
+  // wall-time limit of one episode's process, s: an episode still running then is a "hang"
+  static constexpr double kMinTimeoutS = 1;       // shorter: every episode would "hang" in set-up
+  static constexpr double kMaxTimeoutS = 604800;  // one week
+  double timeout_s = 600;                         // kMinTimeoutS .. kMaxTimeoutS
+  // a sweep's size: every configuration is loaded (about a millisecond each) and every episode
+  // listed before anything runs; a million episodes are months of machine time
+  static constexpr double kMaxConfigurations = 100000;
+  static constexpr double kMaxEpisodes = 1000000;
   bool score = false;     // episodes run with the perception scorecard (run --score)
   double max_time_s = 0;  // the longest episode limit over the configurations (for --plan)
   std::vector<SweepEpisode> episodes() const;

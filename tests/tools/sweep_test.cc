@@ -13,6 +13,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "cli.h"
@@ -226,6 +227,120 @@ TEST(Sweep, AnEpisodeThatBlowsUpItsMemoryIsRecordedAsOutOfMemory) {
   }
   EXPECT_EQ(n, 36);
   EXPECT_EQ(oom, 9);
+}
+
+// Results are keyed by the configuration they ran with: another sweep file's grid or an edited
+// base scenario is refused on --resume, a duplicated line counts once, a corrupt one is named.
+TEST(Sweep, ResumeChecksEveryRecordAgainstTheSweepAsItIsNow) {
+  const fs::path d = dir("integrity");
+  const fs::path base = d / "base.yaml";
+  fs::copy_file(kPlain, base);
+  auto spec_with = [&](const std::string& name, const std::string& values) {
+    const fs::path p = d / (name + ".yaml");
+    std::ofstream(p) << "name: " << name << "\nscenarios: [base.yaml]\n"
+                     << "grid:\n  rover.max_speed_mps: " << values << "\nseeds: 0..1\n"
+                     << "set: [limits.max_time_s=1, world.terrain.size_m=12, "
+                     << "camera.shadow_map_px=0]\n";
+    return p;
+  };
+  const fs::path a = spec_with("a", "[0.1, 0.2]"), b = spec_with("b", "[0.15, 0.25]");
+  const fs::path out = d / "out", log = out / "episodes.jsonl";
+  auto [st, text] = run("sweep " + a.string() + " --jobs 2 --out " + out.string());
+  ASSERT_EQ(st, 0) << text;
+  const std::string good = slurp(log), summary = slurp(out / "summary.csv");
+
+  // another sweep file's parameters under the same keys, with sweep.json gone
+  fs::remove(out / "sweep.json");
+  std::tie(st, text) = run("sweep " + b.string() + " --resume --out " + out.string());
+  EXPECT_EQ(st, 2) << text;
+  EXPECT_NE(text.find("ran with another configuration"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out / "sweep.json")) << "the folder is not relabelled";
+
+  // the base scenario edited since
+  { std::ofstream(base, std::ios::app) << "camera: {fps: 5}\n"; }
+  std::tie(st, text) = run("sweep " + a.string() + " --resume --out " + out.string());
+  EXPECT_EQ(st, 2) << text;
+  EXPECT_NE(text.find("base.yaml"), std::string::npos) << text;
+  fs::remove(base);
+  fs::copy_file(kPlain, base);
+
+  // a duplicated line: dropped, the summary as before
+  const std::string first = good.substr(0, good.find('\n') + 1);
+  std::ofstream(log) << first << good;
+  std::tie(st, text) = run("sweep " + a.string() + " --resume --out " + out.string());
+  EXPECT_EQ(st, 0) << text;
+  EXPECT_NE(text.find("1 duplicated record(s) dropped"), std::string::npos) << text;
+  EXPECT_EQ(slurp(out / "summary.csv"), summary);
+  EXPECT_EQ(slurp(log), good);
+
+  // a corrupt line in the middle: named by file and line, nothing run or rewritten
+  std::ofstream(log) << first << "not json\n" << good.substr(first.size());
+  std::tie(st, text) = run("sweep " + a.string() + " --resume --out " + out.string());
+  EXPECT_EQ(st, 2) << text;
+  EXPECT_NE(text.find("episodes.jsonl:2:"), std::string::npos) << text;
+}
+
+// (pid, state) of the processes whose parent is `parent`, from /proc
+std::vector<std::pair<pid_t, char>> children_of(pid_t parent) {
+  std::vector<std::pair<pid_t, char>> v;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "stat");
+    const std::string stat((std::istreambuf_iterator<char>(in)), {});
+    const size_t close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 2));
+    char state = 0;
+    pid_t ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == parent) v.push_back({std::stoi(name), state});
+  }
+  return v;
+}
+
+bool gone(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  const std::string stat((std::istreambuf_iterator<char>(in)), {});
+  const size_t close = stat.rfind(')');
+  return close == std::string::npos || stat.substr(close + 2, 1) == "Z";  // reaped or a zombie
+}
+
+// A sweep killed with SIGKILL takes its running episodes with it (one of them hangs forever).
+TEST(Sweep, KillNineOfTheSweepEndsItsRunningEpisodes) {
+  const fs::path d = dir("orphans");
+  const fs::path spec = d / "s.yaml";
+  std::ofstream(spec) << "name: orphans\nscenarios: [" << kPlain << "]\n"
+                      << "grid:\n  rover.max_speed_mps: [0.1]\nseeds: [5, 6]\n";
+  setenv("ROVERLOOP_TEST_HANG_SEED", "5", 1);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string o = (d / "out").string(), s = spec.string();
+    freopen("/dev/null", "w", stderr);
+    freopen("/dev/null", "w", stdout);
+    execl(ROVERLOOP_BINARY, ROVERLOOP_BINARY, "sweep", s.c_str(), "--jobs", "2", "--out", o.c_str(),
+          nullptr);
+    _exit(127);
+  }
+  unsetenv("ROVERLOOP_TEST_HANG_SEED");
+  std::vector<std::pair<pid_t, char>> kids;
+  for (int i = 0; i < 400 && kids.size() < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    kids = children_of(pid);
+  }
+  ASSERT_EQ(kids.size(), 2u) << "the sweep started its two episodes";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // past the children's exec
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  bool all_gone = false;
+  for (int i = 0; i < 200 && !all_gone; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    all_gone = true;
+    for (const auto& [k, state] : kids) all_gone &= gone(k);
+  }
+  for (const auto& [k, state] : kids) kill(k, SIGKILL);  // (tidy up when the test fails)
+  EXPECT_TRUE(all_gone) << "an episode outlived its sweep by 5 s";
 }
 
 }  // namespace
