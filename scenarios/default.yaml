@@ -1,4 +1,4 @@
-# The nominal rock field of the Spirit landing site (k = 0.05, DOMAIN.md section 1) on 30 m x 30 m
+# The nominal rock field of the Spirit landing site (k = 0.05, docs/domain.md section 1) on 30 m x 30 m
 # of fractional-Brownian terrain; the rover starts at the origin facing +x.
 name: default
 seed: 1
