@@ -3,6 +3,11 @@
 #include <signal.h>
 
 #include <nlohmann/json.hpp>
+// GCC 12 warns of an uninitialised std::function inside <regex> when it inlines the regex
+// compiler with -O2 and the sanitizers (a false positive in the library's own code)
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <regex>
 
 #include "tools/output_file.h"
