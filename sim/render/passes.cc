@@ -116,7 +116,7 @@ void use(Program& prog, const GlDraw& d, const Eigen::Matrix4f& view_projection,
 
 }  // namespace
 
-Passes::Passes(int width, int height) : width_(width), height_(height) {
+Passes::Passes(int width, int height) {
   terrain_program_.id =
       link(shaders::terrain_vertex, shaders::surface_fragment, "#define TERRAIN\n");
   object_program_.id = link(shaders::object_vertex, shaders::surface_fragment);

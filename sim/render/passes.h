@@ -45,7 +45,6 @@ class Passes {
   GLuint colour_fbo() const { return shade_fbo_; }
 
  private:
-  int width_, height_;
   Program terrain_program_, object_program_;  // pass 1
   Program shade_program_;                     // pass 2
   GLuint empty_vao_ = 0;                      // the full-screen triangle has no vertex buffer
