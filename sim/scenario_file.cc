@@ -58,6 +58,10 @@ YAML::Node parse_yaml_document(const std::string& text, const std::string& file)
   }
   YAML::Node root = docs.empty() ? YAML::Node() : docs[0];
   if (!root || root.IsNull()) return YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap())
+    throw ScenarioError(file + ":" + std::to_string(root.Mark().line + 1) +
+                        ": the top level must be a mapping of sections (key: value); is a ':' "
+                        "missing its following space?");
   check_unique_keys(root, file);
   return root;
 }

@@ -143,6 +143,13 @@ TEST(BadInputCli, DuplicateKeysAndSecondDocumentsAreRefused) {
   EXPECT_EQ(st, kBadInput) << out;
   EXPECT_TRUE(has(out, "second YAML document")) << out;
 
+  // a top level that is one scalar ("expect:" with no space), with a --set that walks into it
+  const fs::path scalar = write(d / "scalar.yaml", "# note\nexpect:{seeds: 0..7}\n");
+  std::tie(st, out) = run("run " + scalar.string() + " --set expect.seeds=0..3 --dump-config");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "scalar.yaml:2")) << out;
+  EXPECT_TRUE(has(out, "top level must be a mapping")) << out;
+
   std::tie(st, out) = run("sweep " + sweep_file(d, "seeds: 0..3\n").string() + " --plan");
   EXPECT_EQ(st, kBadInput) << out;
   EXPECT_TRUE(has(out, "'seeds'")) << out;
