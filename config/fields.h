@@ -84,6 +84,18 @@ class RangeChecker {
   std::string prefix_;
 };
 
+// A preset: a named set of values that the fields visited after it start from. A visitor with a
+// `preset(spec, name, apply)` member (the YAML reader) calls apply(name) when it reads the key,
+// before it reads the fields after it; apply returns false for a name it does not know. Other
+// visitors see a plain string field.
+template <class V, class Apply>
+void preset_field(V& v, const FieldSpec& s, std::string& name, Apply apply) {
+  if constexpr (requires { v.preset(s, name, apply); })
+    v.preset(s, name, apply);
+  else
+    v.field(s, name);
+}
+
 // Validates `p` (a copy is visited, so const objects work).
 template <class P>
 void check_ranges(const P& p, const std::string& prefix) {

@@ -6,6 +6,7 @@ add_library(roverloop_nav STATIC
   pyramid_lk.cc
   foe.cc
   ttc.cc
+  ground.cc
   behaviours.cc
   navigator.cc
   overlay.cc)

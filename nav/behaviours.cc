@@ -53,6 +53,9 @@ void ObstacleAvoidance::update(const std::vector<ClusterView>& clusters, int hei
       s.trigger = static_cast<int>(i);
     }
   }
+  s.streak = s.trigger >= 0 ? s.streak + 1 : 0;
+  // a manoeuvre under way goes on with every trigger; a new one waits for confirm_frames
+  if (s.trigger >= 0 && !s.active && s.streak < p_.confirm_frames) s.trigger = -1;
   if (s.trigger >= 0 && best < p_.stop_ttc_s) s.stopped = true;
   if (s.trigger >= 0) {
     const ClusterView& c = clusters[s.trigger];

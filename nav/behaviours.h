@@ -32,6 +32,9 @@ struct AvoidParams {
   double roi_bottom = 1.0;       //   lies outside [roi_top, roi_bottom] are not obstacles
   double stop_ttc_s = 0.0;       // extension: a cluster under this TTC stops the rover for good
                                  // (it waits for an operator); 0 = off, as in the paper
+  int confirm_frames = 1;        // extension: a manoeuvre starts when a cluster has been under
+                                 // the threshold this many frames in a row (1: at once, as in
+                                 // the paper); one frame's outlier TTCs then turn nothing
 };
 
 template <class V>
@@ -49,6 +52,8 @@ void visit_fields(AvoidParams& p, V& v) {
           p.roi_bottom);
   v.field({"stop_ttc_s", 0, 1000, "s", "cluster TTC under which the rover stops (0 = never)"},
           p.stop_ttc_s);
+  v.field({"confirm_frames", 1, 100, "frames", "frames in a row under the threshold to start"},
+          p.confirm_frames);
 }
 
 struct TargetParams {
@@ -132,6 +137,7 @@ struct AvoidState {
   int hold_left = 0;  // frames of hold remaining
   float trigger_ttc_s = 0.f;
   bool stopped = false;  // an obstacle came under stop_ttc_s: stopped, waiting for an operator
+  int streak = 0;        // frames in a row with a cluster under the threshold
 };
 
 class ObstacleAvoidance {

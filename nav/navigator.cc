@@ -7,10 +7,32 @@
 namespace roverloop::nav {
 
 void check(const NavParams& p, const std::string& prefix) {
+  NavParams known;
+  if (!nav_preset(p.preset, known))
+    throw std::invalid_argument(prefix + ".preset = '" + p.preset + "' is not a preset; " +
+                                kNavPresets);
   config::check_ranges(p, prefix);  // every field, the stages' groups included, once
   check_rules(p.corners, prefix + ".corners");
   check_rules(p.lk, prefix + ".lk");
   check_rules(p.avoid, prefix + ".avoid");
+}
+
+bool nav_preset(const std::string& name, NavParams& out) {
+  NavParams p;
+  if (name == "robust") {
+    p.derotate.enabled = true;
+    p.lk.max_fb_px = 1.0;
+    p.ground.enabled = true;
+    p.avoid.ttc_threshold_s = 3.0;
+    p.avoid.confirm_frames = 2;
+    p.heading.enabled = true;
+    p.heading.clear_frames = 14;
+  } else if (name != "paper") {
+    return false;
+  }
+  p.preset = name;
+  out = p;
+  return true;
 }
 
 static NavParams checked(const NavParams& p) {
@@ -24,14 +46,17 @@ Navigator::Navigator(const NavParams& params)
       clusterer_(p_.clusters),
       lk_(p_.lk),
       foe_(p_.foe),
+      ground_(p_.ground, p_.camera),
       avoid_(p_.avoid),
       tracking_(p_.target),
       rng_(static_cast<uint64_t>(p_.seed)) {
   // every per-frame buffer at its largest size now, so that a frame allocates nothing
   const size_t n = static_cast<size_t>(p_.corners.max_corners) + 1;
-  for (auto* v : {&features_, &from_, &to_, &positions_, &d_.corners}) v->reserve(n);
+  for (auto* v : {&features_, &from_, &to_, &back_, &positions_, &d_.corners}) v->reserve(n);
   status_.reserve(n);
+  back_status_.reserve(n);
   error_.reserve(n);
+  back_error_.reserve(n);
   d_.flow.reserve(n);
   d_.tracked_from.reserve(n);
   d_.flow_ttc.reserve(n);
@@ -44,6 +69,7 @@ Navigator::Navigator(const NavParams& params)
   clusterer_.reserve(n, k, cl_);
   detector_.reserve(n, detected_);
   foe_.reserve(n);
+  ground_.reserve(n);
 }
 
 void Navigator::set_target(cv::Point2f pixel) { pending_target_ = pixel; }
@@ -68,6 +94,7 @@ const Decision& Navigator::step(const Frame& frame) {
   d.flow.clear();
   d.tracked_from.clear();
   d.flow_ttc.clear();
+  d.flow_place.clear();
   d.flow_cluster.clear();
   d.clusters.clear();
   d.new_corners = 0;
@@ -90,6 +117,16 @@ const Decision& Navigator::step(const Frame& frame) {
   if (track_target) from_.push_back(tg.position);
   if (have_prev_ && !from_.empty()) {
     lk_.track(prev_pyr_, cur_pyr_, from_, to_, status_, error_);
+    if (p_.lk.max_fb_px > 0) {  // forward-backward: a good track returns to its start
+      lk_.track(cur_pyr_, prev_pyr_, to_, back_, back_status_, back_error_);
+      const float max2 = static_cast<float>(p_.lk.max_fb_px * p_.lk.max_fb_px);
+      for (size_t i = 0; i < features_.size(); ++i) {
+        const cv::Point2f e = back_[i] - from_[i];
+        if (status_[i] == TrackStatus::kOk &&
+            (back_status_[i] != TrackStatus::kOk || e.dot(e) > max2))
+          status_[i] = TrackStatus::kHighError;
+      }
+    }
     for (size_t i = 0; i < features_.size(); ++i)
       if (status_[i] == TrackStatus::kOk) {
         d.flow.push_back({from_[i], to_[i]});
@@ -103,7 +140,7 @@ const Decision& Navigator::step(const Frame& frame) {
   }
   // de-rotation: where each start point would be after the camera's rotation alone
   if (p_.derotate.enabled && frame.gyro_radps && d.dt_s > 0) {
-    const DerotateParams& k = p_.derotate;
+    const CameraParams& k = p_.camera;
     const cv::Vec3d w = *frame.gyro_radps * d.dt_s;
     const double angle = cv::norm(w);
     // points seen from the rotated camera: P' = R^T P, R = exp([w]x) (Rodrigues)
@@ -134,7 +171,18 @@ const Decision& Navigator::step(const Frame& frame) {
   for (const FlowVector& f : d.flow) positions_.push_back(f.to);
   clusterer_.cluster(positions_, rng_, cl_);
   d.flow_cluster.assign(cl_.labels.begin(), cl_.labels.end());
-  cluster_ttc(d.flow_ttc, cl_.labels, static_cast<int>(cl_.centroids.size()), p_.ttc, cttc_,
+  // with the ground model, a cluster's TTC is that of its obstacle features only
+  const std::vector<FeatureTtc>* cluster_input = &d.flow_ttc;
+  if (p_.ground.enabled) {
+    const double forward = frame.speed_mps ? *frame.speed_mps : p_.ground.speed_mps * last_forward_;
+    d.speed_mps = camera_speed(p_.camera, forward, frame.gyro_radps ? &*frame.gyro_radps : nullptr);
+    ground_.place(d.flow, d.flow_ttc, d.foe, d.speed_mps, d.flow_place, d.ground);
+    obstacle_ttc_.assign(d.flow_ttc.begin(), d.flow_ttc.end());
+    for (size_t i = 0; i < obstacle_ttc_.size(); ++i)
+      obstacle_ttc_[i].ok = obstacle_ttc_[i].ok && d.flow_place[i].obstacle;
+    cluster_input = &obstacle_ttc_;
+  }
+  cluster_ttc(*cluster_input, cl_.labels, static_cast<int>(cl_.centroids.size()), p_.ttc, cttc_,
               ttc_scratch_);
   const bool foe_ref = p_.avoid.side_from_foe && d.foe.ok && d.foe.foe.x >= 0 &&
                        d.foe.foe.x < static_cast<float>(size.width);
@@ -146,6 +194,7 @@ const Decision& Navigator::step(const Frame& frame) {
     views_[c].ttc = cttc_[c];
   }
   for (size_t i = 0; i < positions_.size(); ++i) {
+    if (p_.ground.enabled && !d.flow_place[i].obstacle) continue;  // the side of the obstacle
     ClusterView& v = views_[cl_.labels[i]];
     (positions_[i].x < ref_x ? v.left : v.right)++;
   }
@@ -196,6 +245,7 @@ const Decision& Navigator::step(const Frame& frame) {
     d.command = {p_.cruise_forward, 0.0};
     d.reason = !have_prev_ ? "first frame" : d.foe.ok ? "no obstacle" : "no FOE this frame";
   }
+  last_forward_ = d.command.forward;
   frames_since_avoid_ = d.behaviour == Behaviour::kAvoid ? 0 : frames_since_avoid_ + 1;
   d.clusters.resize(views_.size());
   for (size_t c = 0; c < views_.size(); ++c)

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "config/fields.h"
@@ -15,6 +16,7 @@
 #include "nav/clusterer.h"
 #include "nav/corner_detector.h"
 #include "nav/foe.h"
+#include "nav/ground.h"
 #include "nav/pyramid_lk.h"
 #include "nav/ttc.h"
 
@@ -22,22 +24,17 @@ namespace roverloop::nav {
 
 // De-rotation (an extension of the paper): with a gyro on the frame, each tracked feature's start
 // point is moved by the camera's rotation since the previous frame, so that the FOE and the TTC
-// see only the flow of the translation. Needs the camera's pinhole intrinsics.
+// see only the flow of the translation. Uses the intrinsics of nav.camera.
 struct DerotateParams {
-  bool enabled = false;                 // the paper does not de-rotate
-  double fx_px = 377.5, fy_px = 377.5;  // docs/domain.md section 4: the webcam proposal
-  double cx_px = 175.5, cy_px = 139.5;
+  bool enabled = false;  // the paper does not de-rotate
 };
 template <class V>
 void visit_fields(DerotateParams& p, V& v) {
   v.field({"enabled", 0, 1, "", "remove the gyro-measured rotation from the flow"}, p.enabled);
-  v.field({"fx_px", 1, 1e5, "px", "focal length x"}, p.fx_px);
-  v.field({"fy_px", 1, 1e5, "px", "focal length y"}, p.fy_px);
-  v.field({"cx_px", -1e5, 1e5, "px", "principal point x"}, p.cx_px);
-  v.field({"cy_px", -1e5, 1e5, "px", "principal point y"}, p.cy_px);
 }
 
 struct NavParams {
+  std::string preset = "paper";  // the values the fields start from (nav_preset)
   CornerParams corners;
   ClusterParams clusters;
   LkParams lk;
@@ -47,14 +44,28 @@ struct NavParams {
   TargetParams target;
   HeadingParams heading;
   DerotateParams derotate;
+  CameraParams camera;
+  GroundParams ground;
   double cruise_forward = 1.0;     // forward command when no behaviour is active
   double redetect_fraction = 0.7;  // top up with new corners when fewer than this fraction of
                                    // corners.max_corners are still tracked
   int seed = 0;                    // seeds the navigator's own generator (k-means start)
 };
 
+// The navigator's presets:
+// - "paper": the printed method (Makhoul, Gao, Shala), these structs' defaults: no de-rotation,
+//   no heading hold, every cluster in view judged by its TTC alone;
+// - "robust": the paper's pipeline with its extensions on: gyro de-rotation, forward-backward
+//   checked tracks, obstacles told from the ground in the rover's corridor (nav.ground, no row
+//   cut), a trigger confirmed over two frames, and heading hold.
+// Returns false for another name.
+bool nav_preset(const std::string& name, NavParams& out);
+inline constexpr const char* kNavPresets = "presets: paper, robust";
+
 template <class V>
 void visit_fields(NavParams& p, V& v) {
+  config::preset_field(v, {"preset", 0, 0, "", kNavPresets}, p.preset,
+                       [&p](const std::string& name) { return nav_preset(name, p); });
   v.group("corners", p.corners);
   v.group("clusters", p.clusters);
   v.group("lk", p.lk);
@@ -64,6 +75,8 @@ void visit_fields(NavParams& p, V& v) {
   v.group("target", p.target);
   v.group("heading", p.heading);
   v.group("derotate", p.derotate);
+  v.group("camera", p.camera);
+  v.group("ground", p.ground);
   v.field({"cruise_forward", 0, 1, "", "forward command when cruising"}, p.cruise_forward);
   v.field({"redetect_fraction", 0, 1, "", "re-detect corners below this fraction tracked"},
           p.redetect_fraction);
@@ -82,6 +95,9 @@ struct Frame {
   std::optional<cv::Vec3d> gyro_radps;
   // A compass / sun-sensor heading (rad, counter-clockwise from world +x) for heading hold.
   std::optional<double> heading_rad;
+  // Odometry: the rover's forward speed (m/s) over the interval since the previous frame, for
+  // the ground model (nav.ground); without it the speed is taken from the last command.
+  std::optional<double> speed_mps;
 };
 
 struct ClusterInfo {
@@ -112,6 +128,9 @@ struct Decision {
                                           // de-rotated when nav.derotate is on)
   std::vector<cv::Point2f> tracked_from;  // per flow vector: its start point as tracked
   std::vector<FeatureTtc> flow_ttc;       // per flow vector
+  std::vector<FeaturePlace> flow_place;   // per flow vector when nav.ground is on, else empty
+  double speed_mps = 0.0;                 // the camera's speed from odometry (the ground's prior)
+  GroundFit ground;                       // the ground model's fit, when nav.ground is on
   std::vector<int> flow_cluster;          // per flow vector
   std::vector<ClusterInfo> clusters;
   FoeResult foe;
@@ -141,6 +160,7 @@ class Navigator {
   Clusterer clusterer_;
   PyramidLk lk_;
   FoeEstimator foe_;
+  GroundModel ground_;
   ObstacleAvoidance avoid_;
   TargetTracking tracking_;
   std::mt19937_64 rng_;
@@ -154,14 +174,16 @@ class Navigator {
 
   std::vector<cv::Point2f> features_;  // positions in the previous frame
   // scratch, reused every frame
-  std::vector<cv::Point2f> from_, to_, positions_;
-  std::vector<TrackStatus> status_;
-  std::vector<float> error_;
+  std::vector<cv::Point2f> from_, to_, back_, positions_;
+  std::vector<TrackStatus> status_, back_status_;
+  std::vector<float> error_, back_error_;
   std::vector<ClusterView> views_;
   CornerResult detected_;
   ClusterResult cl_;
   std::vector<ClusterTtc> cttc_;
+  std::vector<FeatureTtc> obstacle_ttc_;  // flow_ttc with the features that are not obstacles off
   std::vector<float> ttc_scratch_;
+  double last_forward_ = 0.0;  // the forward command of the previous frame
   Decision d_;
 };
 

@@ -20,6 +20,9 @@ struct LkParams {
   double min_eigen = 0.05;   // lost when the window's mean gradient covariance has a smaller
                              // eigenvalue than this, (grey/px)^2: a window without texture
   double max_error = 20.0;   // lost when the mean absolute residual exceeds this, grey levels
+  double max_fb_px = 0.0;    // extension: the navigator tracks each vector back, and drops it
+                             // when it returns farther than this from its start (0 = off, as
+                             // in the paper): a window that slid off its corner does not return
 };
 
 template <class V>
@@ -31,6 +34,8 @@ void visit_fields(LkParams& p, V& v) {
   v.field({"min_eigen", 0, 1e6, "(grey/px)^2", "minimum texture in the window"}, p.min_eigen);
   v.field({"max_error", 0, 255, "grey", "maximum mean absolute residual of a tracked window"},
           p.max_error);
+  v.field({"max_fb_px", 0, 100, "px", "forward-backward error that drops a track (0 = off)"},
+          p.max_fb_px);
 }
 
 // Throws std::invalid_argument naming the field when a value is out of range or window_px is

@@ -10,9 +10,7 @@ world:
 rover:
   start: {x_m: -5, y_m: 0, yaw_deg: 0}
 nav:
-  derotate: {enabled: true}
-  heading: {enabled: true, goal_deg: 0, clear_frames: 14}
-  avoid: {ttc_threshold_s: 3.0, roi_top: 0.33, roi_bottom: 0.6}
+  preset: robust  # the paper's pipeline with its extensions on (README, "The navigator")
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 90}
 # measured on seeds 0..7: 3 of 8 succeed, 5 collide

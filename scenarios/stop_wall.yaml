@@ -18,9 +18,10 @@ world:
 rover:
   start: {x_m: -5, y_m: 0, yaw_deg: 0}
 nav:
-  derotate: {enabled: true}
+  preset: robust
+  heading: {enabled: false}
   # extension: a cluster under stop_ttc_s stops the rover for good (checked before turning)
-  avoid: {ttc_threshold_s: 3.0, stop_ttc_s: 3.0, roi_top: 0.33, roi_bottom: 0.6}
+  avoid: {stop_ttc_s: 3.0}
 goal: {kind: stop}
 limits: {max_time_s: 90}
 # measured on seeds 0..7: 7 of 8 stop in front of the wall, 1 collides

@@ -10,11 +10,12 @@ world:
 rover:
   start: {x_m: -5, y_m: 0, yaw_deg: 0}
 nav:
-  derotate: {enabled: true}
+  preset: robust
+  heading: {enabled: false}
   # the paper stops at the target when its TTC is small; avoidance (priority) must not turn away
   # first, so its threshold is under the stop TTC
   target: {stop_ttc_s: 5.0}
-  avoid: {ttc_threshold_s: 2.0, roi_top: 0.33, roi_bottom: 0.6}
+  avoid: {ttc_threshold_s: 2.0}
 goal: {kind: target, target_rock: 1, stop_within_m: 1.0}
 limits: {max_time_s: 90}
 # measured on seeds 0..7: 2 of 8 succeed, 4 stop short, 2 lose the target; 5.0 false alarms per 10 m

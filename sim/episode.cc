@@ -137,12 +137,16 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
   Renderer camera(s.camera, world, derive_seed(static_cast<uint64_t>(s.seed), "camera"));
   res.gl_info = camera.gl_info();
   nav::NavParams np = s.nav;
-  if (np.derotate.enabled) {  // in the loop the de-rotation uses the camera's own intrinsics
+  {  // in the loop the navigator assumes the simulated camera: its intrinsics and height
     const Intrinsics& K = camera.intrinsics();
-    np.derotate.fx_px = K.fx;
-    np.derotate.fy_px = K.fy;
-    np.derotate.cx_px = K.cx;
-    np.derotate.cy_px = K.cy;
+    np.camera.fx_px = K.fx;
+    np.camera.fy_px = K.fy;
+    np.camera.cx_px = K.cx;
+    np.camera.cy_px = K.cy;
+    const Eigen::Vector3d c = (world.rover().X_WB * camera_in_body(s.camera)).translation();
+    np.camera.height_m = std::max(0.01, c.z() - world.terrain().height(c.x(), c.y()));
+    np.camera.tilt_deg = s.camera.tilt_deg;
+    np.camera.lever_m = s.camera.mount_x_m;  // the body frame's origin is the turning centre
   }
   nav::Navigator navigator(np);
   const RoverParams& rp = s.rover;
@@ -183,7 +187,7 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
   const bool scripted = s.drive.mode == "script";
   size_t next_script = 0;
   Eigen::Isometry3d prev_X_WC = X_WC;
-  double prev_frame_t = 0;
+  double prev_frame_t = 0, prev_odo_m = 0;
   int64_t frame = 0, next_frame_tick = 0, rest_since = -1;
   const Eigen::Vector2d start_xy = world.rover().X_WB.translation().head<2>();
   Eigen::Vector2d last_xy = start_xy;
@@ -217,7 +221,10 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
         const Eigen::AngleAxisd rot(prev_X_WC.linear().transpose() * X_WC.linear());
         const Eigen::Vector3d w = rot.axis() * rot.angle() / (t - prev_frame_t);
         f.gyro_radps = cv::Vec3d(w.x(), w.y(), w.z());
+        // wheel odometry: the belts' mean travel since the last frame (slip included)
+        f.speed_mps = 0.5 * (st.odo_left_m + st.odo_right_m - prev_odo_m) / (t - prev_frame_t);
       }
+      prev_odo_m = st.odo_left_m + st.odo_right_m;
       prev_X_WC = X_WC;
       prev_frame_t = t;
       f.heading_rad = st.yaw();

@@ -251,8 +251,19 @@ const FrameScore& Scorecard::add(const FrameView& v) {
     // each cluster's TTC against the truth under its members
     const double dt = d.dt_s > 0 ? d.dt_s : v.row.t_s - prev_t_;
     f.cluster_ttc_error.assign(d.clusters.size(), kNaN);
+    f.true_ttc_s.clear();
+    f.instance.clear();
     if (dt > 0) {
       const cv::Mat ttc = ttc_truth(rays_, v.image, prev_X_WC_, v.X_WC, dt);
+      f.true_ttc_s.assign(d.flow.size(), kNaN);
+      f.instance.assign(d.flow.size(), -1);
+      for (size_t i = 0; i < d.flow.size(); ++i) {
+        const int x = static_cast<int>(std::lround(d.flow[i].to.x)),
+                  y = static_cast<int>(std::lround(d.flow[i].to.y));
+        if (x < 0 || y < 0 || x >= ttc.cols || y >= ttc.rows) continue;
+        f.true_ttc_s[i] = ttc.at<float>(y, x);
+        f.instance[i] = v.image.instances.at<uint16_t>(y, x);
+      }
       std::vector<cv::Point2f> members;
       for (size_t c = 0; c < d.clusters.size(); ++c) {
         if (!d.clusters[c].ttc.ok) continue;

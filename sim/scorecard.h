@@ -89,10 +89,14 @@ struct FrameScore {
   int fresh = 0, fresh_wrong = 0;  // vectors from corners detected in the previous frame
   std::optional<double> foe_error_px;
   std::vector<double> cluster_ttc_error;  // per cluster, NaN where not scored
-  bool trigger = false;                   // a cluster triggered avoidance this frame
-  bool trigger_true = false;              // ... and a hazard rock was in view within reach
-  bool alarm = false;                     // this frame starts an avoidance manoeuvre
-  int hazard_in_reach = 0;  // id of the nearest hazard rock in view within reach (0: none)
+  std::vector<float> true_ttc_s;          // per decision.flow vector: the true TTC at its end
+                                          // point (NaN: none; +inf: receding or static)
+  std::vector<int> instance;  // per decision.flow vector: the instance id at its end point
+                              // (terrain 0, rocks 1..n; -1 outside the image)
+  bool trigger = false;       // a cluster triggered avoidance this frame
+  bool trigger_true = false;  // ... and a hazard rock was in view within reach
+  bool alarm = false;         // this frame starts an avoidance manoeuvre
+  int hazard_in_reach = 0;    // id of the nearest hazard rock in view within reach (0: none)
   int reference_scored = 0, reference_wrong = 0;  // stock OpenCV LK on the same frames
   int skyline = 0, reference_skyline = 0;         // vectors scored apart at the skyline
 };

@@ -61,6 +61,17 @@ class YamlReader {
     }
   }
 
+  // A preset (config::preset_field): applied when read, before the fields after it.
+  template <class Apply>
+  void preset(const config::FieldSpec& s, std::string& name, Apply apply) {
+    const YAML::Node n = child(s.name);
+    if (!n) return;
+    if (!n.IsScalar()) fail(n, s.name, "must be a single value");
+    if (!apply(n.Scalar()))
+      fail(n, s.name, "= '" + n.Scalar() + "' is not a preset; " + std::string(s.doc));
+    name = n.Scalar();
+  }
+
   template <class S>
   void group(const char* name, S& sub) {
     const YAML::Node n = child(name);

@@ -111,8 +111,13 @@ nlohmann::json frame_score_json(const sim::FrameScore& f) {
   nlohmann::json ttc = nlohmann::json::array();
   for (double e : f.cluster_ttc_error)
     ttc.push_back(std::isnan(e) ? nlohmann::json() : nlohmann::json(r4(e)));
+  nlohmann::json true_ttc = nlohmann::json::array();
+  for (float t : f.true_ttc_s)
+    true_ttc.push_back(std::isfinite(t) ? nlohmann::json(r4(t)) : nlohmann::json());
   nlohmann::json j = {
       {"flow_error_px", std::move(errors)},
+      {"flow_true_ttc_s", std::move(true_ttc)},
+      {"flow_instance", f.instance},
       {"scored", f.scored},
       {"wrong", f.wrong},
       {"skyline", f.skyline},

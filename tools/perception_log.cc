@@ -48,6 +48,22 @@ nlohmann::json perception_json(const nav::Decision& d) {
         {"turn", r3(d.command.turn)},
         {"reason", d.reason}}},
   };
+  if (!d.flow_place.empty()) {  // the ground model's place of each vector with a TTC
+    json place = json::array();
+    for (size_t i = 0; i < d.flow_place.size(); ++i) {
+      const nav::FeaturePlace& f = d.flow_place[i];
+      place.push_back(i < d.flow_ttc.size() && d.flow_ttc[i].ok
+                          ? json{r3(f.lateral_m), r3(f.height_m), f.obstacle}
+                          : json());
+    }
+    j["flow_place"] = std::move(place);  // [lateral m, height m, obstacle] per flow vector
+    j["ground"] = {
+        {"odometry_mps", r3(d.speed_mps)},
+        {"fitted", d.ground.fitted},
+        {"features", d.ground.features},
+        {"tz_mps", r3(d.ground.tz_mps)},
+        {"normal", {r3(d.ground.normal.x()), r3(d.ground.normal.y()), r3(d.ground.normal.z())}}};
+  }
   if (d.target.designated)
     j["target"] = {{"x", r3(d.target.position.x)},
                    {"y", r3(d.target.position.y)},

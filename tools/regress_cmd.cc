@@ -51,7 +51,7 @@ struct Case {
   std::vector<int> seeds;                // empty: one episode at the scenario's seed
   std::vector<nlohmann::json> episodes;  // per seed: seed, outcome, cause, metrics (, score)
   std::vector<RateTest> tests;
-  std::string error;  // an episode that did not finish (crash, hang, error)
+  std::string error;                          // an episode that did not finish (crash, hang, error)
   std::vector<std::string> against_baseline;  // what failed against the baseline
   int successes = 0, collisions = 0, false_alarms = 0;
   double distance_m = 0, wall_s = 0;

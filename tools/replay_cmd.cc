@@ -104,7 +104,8 @@ int run_replay(const ReplayOptions& o) {
   cv::Mat overlay;
   const bool tty = isatty(fileno(stderr));
   while ((o.max_frames <= 0 || frames < o.max_frames) && src->next(f)) {
-    const nav::Decision& d = navigator.step({f.gray, f.t_s, std::nullopt, std::nullopt});
+    const nav::Decision& d =
+        navigator.step({f.gray, f.t_s, std::nullopt, std::nullopt, std::nullopt});
     log << perception_json(d).dump() << '\n';
     ++behaviours[nav::to_string(d.behaviour)];
     foe_ok += d.foe.ok;

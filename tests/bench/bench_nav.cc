@@ -85,9 +85,9 @@ BENCHMARK(BM_LucasKanade);
 
 void BM_Foe(benchmark::State& st) {
   nav::Navigator n(nav::NavParams{});
-  n.step({frames()[10], 0.0, std::nullopt, std::nullopt});
+  n.step({frames()[10], 0.0, std::nullopt, std::nullopt, std::nullopt});
   const std::vector<nav::FlowVector> flow =
-      n.step({frames()[11], 1 / 7.0, std::nullopt, std::nullopt}).flow;
+      n.step({frames()[11], 1 / 7.0, std::nullopt, std::nullopt, std::nullopt}).flow;
   nav::FoeEstimator f(nav::FoeParams{});
   nav::FoeResult r;
   for (auto _ : st) {
@@ -105,7 +105,7 @@ void BM_Frame(benchmark::State& st) {
   double detect_frames = 0;
   for (auto _ : st) {
     const nav::Decision& d =
-        n.step({frames()[i % frames().size()], i / 7.0, std::nullopt, std::nullopt});
+        n.step({frames()[i % frames().size()], i / 7.0, std::nullopt, std::nullopt, std::nullopt});
     detect_frames += d.new_corners > 0;
     ++i;
   }
@@ -135,7 +135,7 @@ int memory_report() {
   nav::Navigator n(nav::NavParams{});
   for (int i = 0; i < 1000; ++i) {
     const int k = i % 118, f = k < 60 ? k : 118 - k;  // ping-pong over 60 frames of motion
-    n.step({r.render(f), i / 7.0, std::nullopt, std::nullopt});
+    n.step({r.render(f), i / 7.0, std::nullopt, std::nullopt, std::nullopt});
   }
   const long hwm = status_kb("/proc/self/status", "VmHWM:");
   const long rss = status_kb("/proc/self/status", "VmRSS:");

@@ -30,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     auto src = roverloop::open_source({a.string(), b.string()}, 7.0);
     roverloop::nav::Navigator navigator(roverloop::nav::NavParams{});
     roverloop::SourceFrame f;
-    while (src->next(f)) navigator.step({f.gray, f.t_s, std::nullopt, std::nullopt});
+    while (src->next(f)) navigator.step({f.gray, f.t_s, std::nullopt, std::nullopt, std::nullopt});
   } catch (const roverloop::InputError&) {
   }
   return 0;

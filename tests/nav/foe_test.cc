@@ -90,7 +90,8 @@ TEST(Foe, ZoomAboutAKnownFoeWithinTwoPixels) {
   synth::SceneRenderer r(s);
   Navigator nav(NavParams{});
   for (int i = 0; i < 6; ++i) {
-    const Decision& d = nav.step({r.render(i), i / s.fps, std::nullopt, std::nullopt});
+    const Decision& d =
+        nav.step({r.render(i), i / s.fps, std::nullopt, std::nullopt, std::nullopt});
     if (i == 0) continue;
     ASSERT_TRUE(d.foe.ok) << i << " " << to_string(d.foe.status);
     EXPECT_NEAR(d.foe.foe.x, r.true_foe().x, 2.0) << i;

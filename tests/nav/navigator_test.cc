@@ -56,7 +56,8 @@ TEST(Navigator, LoomingPlaneTtcWithinTenPercent) {
   Navigator nav(p);
   int checked = 0;
   for (int i = 0; i < 30; ++i) {
-    const Decision& d = nav.step({r.render(i), i / s.fps, std::nullopt, std::nullopt});
+    const Decision& d =
+        nav.step({r.render(i), i / s.fps, std::nullopt, std::nullopt, std::nullopt});
     if (i < 2) continue;
     // median feature TTC against Z / Vz
     std::vector<float> t;
@@ -78,7 +79,7 @@ int first_avoid_turn(int side, int* first_frame) {
   const synth::SceneRenderer r(synth::rock_on_left_scene(side));
   Navigator nav(NavParams{});
   for (int i = 0; i < 45; ++i) {
-    const Decision& d = nav.step({r.render(i), i / 7.0, std::nullopt, std::nullopt});
+    const Decision& d = nav.step({r.render(i), i / 7.0, std::nullopt, std::nullopt, std::nullopt});
     EXPECT_TRUE(finite(d));
     if (d.behaviour == Behaviour::kAvoid) {
       *first_frame = i;
@@ -113,7 +114,8 @@ TEST(Navigator, TracksATargetAndStopsWhenItIsNear) {
   nav.set_target(cv::Point2f(p0));
   int stop_frame = -1;
   for (int i = 0; i < 60; ++i) {
-    const Decision& d = nav.step({r.render(i), i / s.fps, std::nullopt, std::nullopt});
+    const Decision& d =
+        nav.step({r.render(i), i / s.fps, std::nullopt, std::nullopt, std::nullopt});
     ASSERT_TRUE(d.target.designated);
     ASSERT_FALSE(d.target.lost) << i;
     // the target's true image position expands away from the principal point
@@ -147,7 +149,8 @@ TEST(Navigator, TargetLeavingTheImageIsLost) {
   nav.set_target({30, 140});
   bool lost = false;
   for (int i = 0; i < 20 && !lost; ++i) {
-    const Decision& d = nav.step({r.render(i), i / s.fps, std::nullopt, std::nullopt});
+    const Decision& d =
+        nav.step({r.render(i), i / s.fps, std::nullopt, std::nullopt, std::nullopt});
     lost = d.target.lost;
     if (lost) {
       EXPECT_EQ(d.behaviour, Behaviour::kStop);
@@ -173,7 +176,7 @@ TEST(Navigator, DegenerateFramesGiveADecisionWithAReason) {
                                        tex,                                       // no motion
                                        cv::Mat(100, 120, CV_8U, cv::Scalar(7))};  // another size
   for (size_t i = 0; i < frames.size(); ++i) {
-    const Decision& d = nav.step({frames[i], 0.1 * i, std::nullopt, std::nullopt});
+    const Decision& d = nav.step({frames[i], 0.1 * i, std::nullopt, std::nullopt, std::nullopt});
     EXPECT_TRUE(finite(d)) << i;
     EXPECT_GT(std::strlen(d.reason), 0u) << i;
     EXPECT_EQ(d.behaviour, Behaviour::kCruise) << i;
@@ -181,8 +184,8 @@ TEST(Navigator, DegenerateFramesGiveADecisionWithAReason) {
     for (const ClusterInfo& c : d.clusters) EXPECT_FALSE(c.ttc.ok);
   }
   // a repeated timestamp gives no TTC in seconds rather than a division by zero
-  const Decision& d =
-      nav.step({cv::Mat(100, 120, CV_8U, cv::Scalar(7)), 0.9, std::nullopt, std::nullopt});
+  const Decision& d = nav.step(
+      {cv::Mat(100, 120, CV_8U, cv::Scalar(7)), 0.9, std::nullopt, std::nullopt, std::nullopt});
   EXPECT_TRUE(finite(d));
 }
 
@@ -194,7 +197,9 @@ TEST(Navigator, SameInputGivesIdenticalPerception) {
     Navigator nav(NavParams{});
     for (size_t i = 0; i < frames.size(); ++i)
       *out +=
-          perception_json(nav.step({frames[i], i / 7.0, std::nullopt, std::nullopt})).dump() + "\n";
+          perception_json(nav.step({frames[i], i / 7.0, std::nullopt, std::nullopt, std::nullopt}))
+              .dump() +
+          "\n";
   }
   EXPECT_EQ(a, b);
   EXPECT_GT(a.size(), 10000u);
@@ -205,9 +210,11 @@ TEST(Navigator, AWarmNavigatorAllocatesNothing) {
   const auto frames = render(r, 30);
   Navigator nav(NavParams{});
   nav.set_target({200, 140});
-  for (int i = 0; i < 3; ++i) nav.step({frames[i], i / 7.0, std::nullopt, std::nullopt});
+  for (int i = 0; i < 3; ++i)
+    nav.step({frames[i], i / 7.0, std::nullopt, std::nullopt, std::nullopt});
   const long before = g_allocations.load();
-  for (int i = 3; i < 30; ++i) nav.step({frames[i], i / 7.0, std::nullopt, std::nullopt});
+  for (int i = 3; i < 30; ++i)
+    nav.step({frames[i], i / 7.0, std::nullopt, std::nullopt, std::nullopt});
   EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
@@ -249,8 +256,8 @@ TEST(Navigator, TheGyroDerotatesFlowToZeroUnderPureRotation) {
   Navigator without(p);
   const std::optional<cv::Vec3d> gyro = cv::Vec3d(0, rad * fps, 0);  // about camera y (down)
   for (int i = 0; i < 8; ++i) {
-    const Decision& a = with.step({frames[i], i / fps, gyro, std::nullopt});
-    const Decision& b = without.step({frames[i], i / fps, gyro, std::nullopt});
+    const Decision& a = with.step({frames[i], i / fps, gyro, std::nullopt, std::nullopt});
+    const Decision& b = without.step({frames[i], i / fps, gyro, std::nullopt, std::nullopt});
     if (i == 0) continue;
     ASSERT_GT(a.flow.size(), 50u);
     EXPECT_NEAR(median_flow_px(b), 377.0 * rad, 0.5) << "frame " << i;
@@ -280,11 +287,11 @@ TEST(Navigator, HeadingHoldSteersTheShortWayBackToTheGoalHeading) {
   };
   cases[4].turn = 1.5 * (goal + 2 * M_PI - cases[4].heading_rad);  // left, not 347 deg right
   ASSERT_GT(cases[4].turn, 0.0);
-  EXPECT_EQ(nav.step({r.render(0), 0.0, std::nullopt, goal + 0.2}).behaviour,
+  EXPECT_EQ(nav.step({r.render(0), 0.0, std::nullopt, goal + 0.2, std::nullopt}).behaviour,
             Behaviour::kCruise);  // the first frame has no flow yet
   int i = 1;
   for (const Case& c : cases) {
-    const Decision& d = nav.step({r.render(i), i / 7.0, std::nullopt, c.heading_rad});
+    const Decision& d = nav.step({r.render(i), i / 7.0, std::nullopt, c.heading_rad, std::nullopt});
     ++i;
     EXPECT_EQ(d.behaviour, Behaviour::kHeading) << d.reason;
     EXPECT_NEAR(d.command.turn, c.turn, 1e-9) << "heading " << c.heading_rad;

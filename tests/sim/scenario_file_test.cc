@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "sim/scenario.h"
 #include "sim/world_params.h"
 
 namespace roverloop::sim {
@@ -57,6 +58,47 @@ TEST(ScenarioFile, ErrorsNameFileLineKeyAndRange) {
   const std::string syntax = write("syntax.yaml", "world: [1, 2\n");
   EXPECT_NE(error_of(syntax).find("YAML syntax error"), std::string::npos);
   EXPECT_NE(error_of("/no/such.yaml").find("no such scenario file"), std::string::npos);
+}
+
+TEST(ScenarioFile, ANavPresetSetsItsValuesAndTheFileOverridesThem) {
+  // the preset applies first wherever it stands in the block; the fields given override it
+  const std::string p = write("preset.yaml",
+                              "nav:\n  ground: {min_height_m: 0.1}\n  preset: robust\n"
+                              "  heading: {goal_deg: 30}\n");
+  const Scenario s = read_scenario<Scenario>(load_layered(p, {}), p);
+  EXPECT_EQ(s.nav.preset, "robust");
+  EXPECT_TRUE(s.nav.ground.enabled);
+  EXPECT_TRUE(s.nav.derotate.enabled);
+  EXPECT_TRUE(s.nav.heading.enabled);
+  EXPECT_GT(s.nav.lk.max_fb_px, 0.0);
+  EXPECT_DOUBLE_EQ(s.nav.ground.min_height_m, 0.1);
+  EXPECT_DOUBLE_EQ(s.nav.heading.goal_deg, 30.0);
+  // the dump shows what the preset set, and reads back to the same scenario
+  const std::string dump = dump_scenario(s);
+  EXPECT_NE(dump.find("preset: robust"), std::string::npos);
+  const std::string d = write("preset_dump.yaml", dump);
+  EXPECT_EQ(dump_scenario(read_scenario<Scenario>(load_layered(d, {}), d)), dump);
+  // the default is the paper's method, and --set can choose a preset
+  const std::string e = write("empty.yaml", "seed: 1\n");
+  const Scenario paper = read_scenario<Scenario>(load_layered(e, {}), e);
+  EXPECT_EQ(paper.nav.preset, "paper");
+  EXPECT_FALSE(paper.nav.ground.enabled);
+  EXPECT_FALSE(paper.nav.derotate.enabled);
+  EXPECT_TRUE(
+      read_scenario<Scenario>(load_layered(e, {"nav.preset=robust"}), e).nav.ground.enabled);
+}
+
+TEST(ScenarioFile, AnUnknownPresetNamesTheFileLineAndThePresets) {
+  const std::string p = write("bad_preset.yaml", "seed: 1\nnav:\n  preset: fancy\n");
+  try {
+    read_scenario<Scenario>(load_layered(p, {}), p);
+    FAIL() << "an unknown preset was accepted";
+  } catch (const ScenarioError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("bad_preset.yaml:3"), std::string::npos) << m;
+    EXPECT_NE(m.find("fancy"), std::string::npos) << m;
+    EXPECT_NE(m.find("paper, robust"), std::string::npos) << m;
+  }
 }
 
 }  // namespace

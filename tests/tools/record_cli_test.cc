@@ -124,7 +124,7 @@ TEST(RecordCli, GroundTruthFlowAgreesWithOpenCvDenseFlowAndTheNavigatorsLk) {
   cv::Mat prev;
   for (int i = 0; i < kFrames; ++i) {
     cv::Mat gray = cv::imread((d / "frames" / name(i, "png")).string(), cv::IMREAD_GRAYSCALE);
-    const auto& dec = nav.step({gray, i / 7.0, std::nullopt, std::nullopt});
+    const auto& dec = nav.step({gray, i / 7.0, std::nullopt, std::nullopt, std::nullopt});
     if (i == 0) {
       prev = gray;
       continue;

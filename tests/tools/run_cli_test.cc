@@ -149,8 +149,8 @@ TEST(RegressCli, ARateOverSeedsFailsAWeakenedNavigatorAndPassesAHarmlessChange) 
   std::ofstream(dir / "suite" / "stop_wall_rate.yaml") << t;
   const std::string suite = "regress " + (dir / "suite").string() + " --jobs 2 --out ";
   // a harmless change: a little more read noise
-  auto [ok, ok_text] = run(suite + (dir / "harmless").string() +
-                           " --set camera.read_noise_grey=1.6");
+  auto [ok, ok_text] =
+      run(suite + (dir / "harmless").string() + " --set camera.read_noise_grey=1.6");
   EXPECT_EQ(ok, 0) << ok_text;
   EXPECT_NE(ok_text.find("success_rate >= 0.5"), std::string::npos) << ok_text;
   // avoidance and the stop switched off: the rover drives into the wall on every seed
