@@ -13,6 +13,7 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg python3 python3-numpy python3-matplotlib python3-opencv
   munge slurmctld slurmd slurm-client
+  chromium
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -21,5 +21,5 @@ goal:
   heading_deg: 0
 limits:
   max_time_s: 240
-# measured on seeds 0..7: 1 of 8 succeed, 7 collide; 9.0 false alarms per 10 m
-expect: {seeds: 0..7, false_alarms_per_10m: {max: 18}}
+# measured on seeds 0..7 (robust preset): 2 of 8 succeed, 4 collide, 2 get stuck; 0.8 false alarms per 10 m
+expect: {seeds: 0..7, false_alarms_per_10m: {max: 3}}

@@ -14,5 +14,5 @@ nav:
   preset: robust  # the paper's pipeline with its extensions on (README, "The navigator")
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 90}
-# measured on seeds 0..7: 5 of 8 succeed; 11.2 false alarms per 10 m
-expect: {seeds: 0..7, success_rate: {min: 0.32}, false_alarms_per_10m: {max: 22}}
+# measured on seeds 0..7 (robust preset): 8 of 8 succeed; 0.5 false alarms per 10 m
+expect: {seeds: 0..7, success_rate: {min: 0.75}, false_alarms_per_10m: {max: 3}}

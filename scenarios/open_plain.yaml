@@ -10,5 +10,5 @@ nav:
   preset: robust  # the paper's pipeline with its extensions on (README, "The navigator")
 goal: {kind: line, x_m: 3, heading_deg: 0}
 limits: {max_time_s: 90}
-# measured on seeds 0..7: 5 of 8 succeed, 3 time out; 16.0 false alarms per 10 m
-expect: {seeds: 0..7, success_rate: {min: 0.32}, false_alarms_per_10m: {max: 32}}
+# measured on seeds 0..7 (robust preset): 8 of 8 succeed; 0.6 false alarms per 10 m
+expect: {seeds: 0..7, success_rate: {min: 0.75}, false_alarms_per_10m: {max: 2}}

@@ -13,5 +13,5 @@ nav:
   preset: robust  # the paper's pipeline with its extensions on (README, "The navigator")
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 90}
-# measured on seeds 0..7: 3 of 8 succeed, 5 collide
+# measured on seeds 0..7 (robust preset): 5 of 8 succeed, 3 collide
 expect: {seeds: 0..7, success_rate: {min: 0.32}}

@@ -13,5 +13,5 @@ nav:
   preset: robust  # the paper's pipeline with its extensions on (README, "The navigator")
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 90}
-# measured on seeds 0..7: 3 of 8 succeed, 4 collide, 1 times out
-expect: {seeds: 0..7, success_rate: {min: 0.32}}
+# measured on seeds 0..7 (robust preset): 6 of 8 succeed, 2 collide
+expect: {seeds: 0..7, success_rate: {min: 0.5}}

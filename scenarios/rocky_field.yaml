@@ -10,5 +10,5 @@ nav:
   preset: robust  # the paper's pipeline with its extensions on (README, "The navigator")
 goal: {kind: line, x_m: 5, heading_deg: 0}
 limits: {max_time_s: 150}
-# measured on seeds 0..7: 1 of 8 succeed, 6 collide, 1 tips; 5.8 false alarms per 10 m
-expect: {seeds: 0..7, false_alarms_per_10m: {max: 12}}
+# measured on seeds 0..7 (robust preset): 0 of 8 succeed, 8 collide; 0.9 false alarms per 10 m
+expect: {seeds: 0..7, false_alarms_per_10m: {max: 5}}

@@ -10,5 +10,5 @@ nav:
   preset: robust  # the paper's pipeline with its extensions on (README, "The navigator")
 goal: {kind: line, x_m: 5, heading_deg: 0}
 limits: {max_time_s: 150}
-# measured on seeds 0..7: 6 of 8 succeed, 2 collide
-expect: {seeds: 0..7, success_rate: {min: 0.5}}
+# measured on seeds 0..7 (robust preset): 7 of 8 succeed, 1 collides
+expect: {seeds: 0..7, success_rate: {min: 0.75}}

@@ -24,5 +24,5 @@ nav:
   avoid: {stop_ttc_s: 3.0}
 goal: {kind: stop}
 limits: {max_time_s: 90}
-# measured on seeds 0..7: 7 of 8 stop in front of the wall, 1 collides
-expect: {seeds: 0..7, success_rate: {min: 0.5}}
+# measured on seeds 0..7 (robust preset): 7 of 8 stop in front of the wall, 1 collides
+expect: {seeds: 0..7, success_rate: {min: 0.75}}

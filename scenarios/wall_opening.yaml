@@ -22,5 +22,5 @@ nav:
   preset: robust  # the paper's pipeline with its extensions on (README, "The navigator")
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 120}
-# measured on seeds 0..7: 8 of 8 collide; 1.0 false alarm per 10 m
-expect: {seeds: 0..7, false_alarms_per_10m: {max: 5}}
+# measured on seeds 0..7 (robust preset): 0 of 8 succeed, 8 collide; 0.0 false alarms per 10 m
+expect: {seeds: 0..7, false_alarms_per_10m: {max: 3}}

@@ -61,7 +61,9 @@ add_dependencies(output_status_cli_test roverloop)
 # the regression suite: every scenario with an expect: outcome, in parallel child processes
 add_test(NAME regress_suite
          COMMAND roverloop regress ${PROJECT_SOURCE_DIR}/scenarios --out ${CMAKE_BINARY_DIR}/regress
-                 --junit ${CMAKE_BINARY_DIR}/regress/junit.xml)
+                 --junit ${CMAKE_BINARY_DIR}/regress/junit.xml
+                 --baseline ${PROJECT_SOURCE_DIR}/scenarios/baseline.json
+                 --report ${CMAKE_BINARY_DIR}/regress/report)
 set_tests_properties(regress_suite PROPERTIES LABELS scenario ENVIRONMENT "DISPLAY="
                      TIMEOUT 1200 RUN_SERIAL TRUE)
 add_dependencies(world_cli_test roverloop)

@@ -18,6 +18,7 @@
 #include "tools/episode_runner.h"
 #include "tools/input_error.h"
 #include "tools/output_file.h"
+#include "tools/regress_report.h"
 #include "tools/scenario_io.h"
 #include "tools/stats.h"
 
@@ -35,6 +36,7 @@ struct RegressOptions {
   double timeout_s = 900;
   std::vector<std::string> set;
   std::string save_baseline, baseline;
+  std::string report;  // folder for the HTML report
   bool exact = false;
 };
 
@@ -386,6 +388,12 @@ int run_regress(const RegressOptions& o) {
                  {"episodes", c.episodes}});
   }
   write_json((fs::path(o.out) / "regress.json").string(), j);
+  if (!o.report.empty()) {
+    nlohmann::json base;
+    if (!o.baseline.empty()) base = nlohmann::json::parse(std::ifstream(o.baseline));
+    write_regress_report(o.report, j, base, o.out);
+    std::printf("wrote the report %s/index.html\n", o.report.c_str());
+  }
   if (!o.junit.empty()) write_junit(o.junit, cases, failed, total_wall);
   if (!o.save_baseline.empty()) {
     write_json(o.save_baseline, baseline_json(cases));
@@ -418,6 +426,8 @@ void add_regress_command(CLI::App& app, int& exit_code) {
                 "store each scenario's rates and each episode's per-frame hashes here");
   c->add_option("--baseline", o->baseline,
                 "compare with a stored baseline: fail on a significant drop of a success rate");
+  c->add_option("--report", o->report,
+                "write a self-contained HTML report (index.html) into this folder");
   c->add_flag("--exact", o->exact,
               "with --baseline: fail on any episode whose frames differ, naming the first");
   c->callback([o, &exit_code] { exit_code = run_regress(*o); });

@@ -98,20 +98,30 @@ void BM_Foe(benchmark::State& st) {
 }
 BENCHMARK(BM_Foe);
 
-// the whole navigator step: track, FOE, TTC, k-means, behaviours, top-up detection
+// the whole navigator step: track, FOE, TTC, k-means, behaviours, top-up detection; argument 0
+// the paper preset, 1 the robust one (with a gyro, a heading and odometry on every frame)
 void BM_Frame(benchmark::State& st) {
-  nav::Navigator n(nav::NavParams{});
+  nav::NavParams p;
+  const bool robust = st.range(0) == 1;
+  if (robust) nav::nav_preset("robust", p);
+  st.SetLabel(p.preset);
+  nav::Navigator n(p);
   size_t i = 0;
   double detect_frames = 0;
   for (auto _ : st) {
-    const nav::Decision& d =
-        n.step({frames()[i % frames().size()], i / 7.0, std::nullopt, std::nullopt, std::nullopt});
+    nav::Frame f{frames()[i % frames().size()], i / 7.0, std::nullopt, std::nullopt, std::nullopt};
+    if (robust) {
+      f.gyro_radps = cv::Vec3d(0, 0, 0);
+      f.heading_rad = 0.0;
+      f.speed_mps = 0.03 * 7.0;
+    }
+    const nav::Decision& d = n.step(f);
     detect_frames += d.new_corners > 0;
     ++i;
   }
   st.counters["redetect_share"] = detect_frames / static_cast<double>(i);
 }
-BENCHMARK(BM_Frame)->ComputeStatistics("median", [](const std::vector<double>& v) {
+BENCHMARK(BM_Frame)->Arg(0)->Arg(1)->ComputeStatistics("median", [](const std::vector<double>& v) {
   std::vector<double> c = v;
   std::nth_element(c.begin(), c.begin() + c.size() / 2, c.end());
   return c[c.size() / 2];

@@ -218,6 +218,24 @@ TEST(Navigator, AWarmNavigatorAllocatesNothing) {
   EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
+TEST(Navigator, AWarmRobustNavigatorWithGyroHeadingAndOdometryAllocatesNothing) {
+  const synth::SceneRenderer r(synth::rock_on_left_scene(-1));
+  const auto frames = render(r, 30);
+  NavParams p;
+  ASSERT_TRUE(nav_preset("robust", p));
+  Navigator nav(p);
+  auto frame = [&](int i) { return Frame{frames[i], i / 7.0, cv::Vec3d(0, 0.01, 0), 0.05, 0.2}; };
+  for (int i = 0; i < 3; ++i) nav.step(frame(i));
+  const long before = g_allocations.load();
+  for (int i = 3; i < 30; ++i) {
+    const Decision& d = nav.step(frame(i));
+    EXPECT_EQ(d.flow_place.size(), d.flow.size());
+    EXPECT_DOUBLE_EQ(d.speed_mps,
+                     std::hypot(0.2, 0.01 * std::cos(12 * M_PI / 180) * p.camera.lever_m));
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
 // Frames of a camera yawing about its own y axis (down) by `rad_per_frame`, over a far textured
 // view: pure rotation, no translation, so all flow is rotational.
 std::vector<cv::Mat> yawing(double rad_per_frame, int n) {

@@ -143,8 +143,8 @@ TEST(BadInputCli, DuplicateKeysAndSecondDocumentsAreRefused) {
   EXPECT_EQ(st, kBadInput) << out;
   EXPECT_TRUE(has(out, "second YAML document")) << out;
 
-  // a top level that is one scalar ("expect:" with no space), with a --set that walks into it
-  const fs::path scalar = write(d / "scalar.yaml", "# note\nexpect:{seeds: 0..7}\n");
+  // a top level that is one scalar (a word on its own), with a --set that walks into it
+  const fs::path scalar = write(d / "scalar.yaml", "# note\nexpect\n");
   std::tie(st, out) = run("run " + scalar.string() + " --set expect.seeds=0..3 --dump-config");
   EXPECT_EQ(st, kBadInput) << out;
   EXPECT_TRUE(has(out, "scalar.yaml:2")) << out;

@@ -2,6 +2,7 @@
 // one clear error for bad input, and a regression that fails when an outcome differs.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -137,6 +138,52 @@ TEST(RegressCli, ExactAgainstABaselineNamesTheFirstDifferingFrame) {
   EXPECT_NE(changed_text.find("first differing frame"), std::string::npos) << changed_text;
   auto [bad, bad_text] = run(suite + (dir / "d").string() + " --exact");
   EXPECT_EQ(bad, 2) << bad_text;
+}
+
+// The report in a real browser (Debian's headless Chromium): the page loads, shows every
+// scenario with its rate, and each of its links resolves to a file.
+TEST(RegressCli, TheHtmlReportLoadsInABrowserShowsEveryScenarioAndItsLinksResolve) {
+  const fs::path dir = fresh_dir("regress_report");
+  fs::create_directories(dir / "suite");
+  for (const char* name : {"open_plain", "stop_wall"}) {
+    std::ifstream in(kScenarios + name + std::string(".yaml"));
+    std::string t((std::istreambuf_iterator<char>(in)), {});
+    t = t.substr(0, t.find("expect:")) + "expect: {seeds: 0..1, success_rate: {min: 0}}\n";
+    std::ofstream(dir / "suite" / (std::string(name) + ".yaml")) << t;
+  }
+  const std::string suite =
+      "regress " + (dir / "suite").string() + " --jobs 2 --set limits.max_time_s=4 --out ";
+  const std::string base = (dir / "baseline.json").string();
+  auto [saved, saved_text] = run(suite + (dir / "a").string() + " --save-baseline " + base);
+  ASSERT_EQ(saved, 0) << saved_text;
+  auto [st, text] = run(suite + (dir / "b").string() + " --baseline " + base + " --report " +
+                        (dir / "report").string());
+  ASSERT_EQ(st, 0) << text;
+  const fs::path page = dir / "report" / "index.html";
+  ASSERT_TRUE(fs::exists(page)) << text;
+
+  const std::string dom_file = (dir / "dom.html").string();
+  const int browser = std::system(("timeout 120 chromium --headless --no-sandbox --disable-gpu "
+                                   "--dump-dom file://" +
+                                   page.string() + " > " + dom_file + " 2>/dev/null")
+                                      .c_str());
+  ASSERT_EQ(browser, 0) << "headless chromium (./setup.sh installs it) did not load " << page;
+  std::ifstream in(dom_file);
+  const std::string dom((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(dom.find("<title>roverloop regress: 2 of 2 pass</title>"), std::string::npos) << dom;
+  for (const char* name : {"open_plain", "stop_wall"}) {
+    EXPECT_NE(dom.find("id=\"scenario-" + std::string(name) + "\""), std::string::npos) << name;
+  }
+  EXPECT_NE(dom.find("<svg"), std::string::npos) << "the rates are drawn";
+  EXPECT_NE(dom.find("data:image/png;base64,"), std::string::npos) << "the maps are embedded";
+  int links = 0;
+  for (size_t at = dom.find("href=\""); at != std::string::npos; at = dom.find("href=\"", at)) {
+    at += 6;
+    const std::string href = dom.substr(at, dom.find('"', at) - at);
+    EXPECT_TRUE(fs::exists(dir / "report" / href)) << href;
+    ++links;
+  }
+  EXPECT_GT(links, 0) << "4 s episodes end before the goal: each has a link";
 }
 
 TEST(RegressCli, ARateOverSeedsFailsAWeakenedNavigatorAndPassesAHarmlessChange) {
