@@ -12,7 +12,8 @@ Job episode_job(const EpisodeSpec& e) {
   std::error_code ec;
   fs::create_directories(e.dir, ec);
   Job j;
-  j.argv = {self_path(), "run", e.scenario, "--no-video", "-q", "--out", e.dir.string()};
+  j.argv = {self_path(), "run", e.scenario, "-q", "--out", e.dir.string()};
+  if (!e.video) j.argv.push_back("--no-video");
   if (e.score) j.argv.push_back("--score");
   for (const std::string& s : e.set) j.argv.insert(j.argv.end(), {"--set", s});
   j.stdout_path = (e.dir / "stdout.txt").string();

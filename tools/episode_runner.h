@@ -17,11 +17,12 @@ struct EpisodeSpec {
   std::vector<std::string> set;  // --set overrides, in order (the seed among them)
   std::filesystem::path dir;     // the episode's folder (created)
   bool score = false;            // run --score (the perception scorecard)
+  bool video = false;            // write overlay.mp4
   double timeout_s = 0;          // wall-time limit (0 = none)
   double memory_limit_mb = 0;    // address-space limit (0 = none)
 };
 
-// The child job for one episode (colour-only, no video, quiet).
+// The child job for one episode (colour-only, quiet, a video only when asked).
 Job episode_job(const EpisodeSpec& e);
 
 // The number of episodes to run at once: `requested` when > 0, else one per core. Children

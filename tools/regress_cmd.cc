@@ -308,6 +308,7 @@ int run_regress(const RegressOptions& o) {
       e.dir = fs::path(o.out) / c.name;
       if (seed >= 0) e.dir /= "seed-" + std::to_string(seed);
       e.score = score;
+      e.video = !o.report.empty();  // the report links each failing episode's overlay video
       e.timeout_s = o.timeout_s;
       list.push_back(episode_job(e));
       specs.push_back(e);

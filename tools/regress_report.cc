@@ -163,6 +163,10 @@ void write_regress_report(const fs::path& dir, const nlohmann::json& results,
         const fs::path rel = fs::relative(d / "summary.json", dir, ec);
         links += "<a href=\"" + html_escape(rel.generic_string()) + "\">seed " +
                  std::to_string(e.value("seed", -1)) + ": " + html_escape(outcome) + "</a>";
+        if (fs::exists(d / "overlay.mp4"))
+          links += " (<a href=\"" +
+                   html_escape(fs::relative(d / "overlay.mp4", dir, ec).generic_string()) +
+                   "\">video</a>)";
         if (fs::exists(d / "map.png"))
           links += " (<a href=\"" +
                    html_escape(fs::relative(d / "map.png", dir, ec).generic_string()) +

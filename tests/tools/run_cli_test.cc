@@ -184,6 +184,7 @@ TEST(RegressCli, TheHtmlReportLoadsInABrowserShowsEveryScenarioAndItsLinksResolv
     ++links;
   }
   EXPECT_GT(links, 0) << "4 s episodes end before the goal: each has a link";
+  EXPECT_NE(dom.find("overlay.mp4"), std::string::npos) << "a failing episode's video is linked";
 }
 
 TEST(RegressCli, ARateOverSeedsFailsAWeakenedNavigatorAndPassesAHarmlessChange) {
