@@ -60,29 +60,6 @@ struct Case {
   bool pass = false;
 };
 
-std::string xml_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '&':
-        o += "&amp;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
-
 std::string fmt(const char* f, double v) {
   char b[64];
   std::snprintf(b, sizeof b, f, v);
@@ -176,16 +153,16 @@ void write_junit(const std::string& path, const std::vector<Case>& cases, int fa
     << "<testsuites><testsuite name=\"roverloop.regress\" tests=\"" << cases.size()
     << "\" failures=\"" << failed << "\" time=\"" << total_wall << "\">\n";
   for (const Case& c : cases) {
-    x << "  <testcase classname=\"roverloop.regress\" name=\"" << xml_escape(c.name) << "\" time=\""
-      << c.wall_s << "\">";
+    x << "  <testcase classname=\"roverloop.regress\" name=\"" << markup_escape(c.name)
+      << "\" time=\"" << c.wall_s << "\">";
     if (!c.pass)
       x << "<failure message=\""
-        << xml_escape("expected " + expectation_text(c) + ", measured " + measured_text(c))
+        << markup_escape("expected " + expectation_text(c) + ", measured " + measured_text(c))
         << "\"/>";
     x << "<system-out>";
     for (const auto& ep : c.episodes)
-      x << xml_escape("seed " + std::to_string(ep["seed"].get<int>()) + ": " +
-                      ep["outcome"].get<std::string>() + " - " + ep["cause"].get<std::string>())
+      x << markup_escape("seed " + std::to_string(ep["seed"].get<int>()) + ": " +
+                         ep["outcome"].get<std::string>() + " - " + ep["cause"].get<std::string>())
         << "\n";
     x << "</system-out></testcase>\n";
   }

@@ -14,9 +14,7 @@
 namespace roverloop {
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string html_escape(const std::string& s) {
+std::string markup_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
@@ -38,6 +36,8 @@ std::string html_escape(const std::string& s) {
   }
   return o;
 }
+
+namespace {
 
 std::string base64(const std::vector<unsigned char>& in) {
   static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -161,15 +161,15 @@ void write_regress_report(const fs::path& dir, const nlohmann::json& results,
       if (map_png.empty() && outcome != "success") map_png = d / "map.png";
       if (outcome != "success") {
         const fs::path rel = fs::relative(d / "summary.json", dir, ec);
-        links += "<a href=\"" + html_escape(rel.generic_string()) + "\">seed " +
-                 std::to_string(e.value("seed", -1)) + ": " + html_escape(outcome) + "</a>";
+        links += "<a href=\"" + markup_escape(rel.generic_string()) + "\">seed " +
+                 std::to_string(e.value("seed", -1)) + ": " + markup_escape(outcome) + "</a>";
         if (fs::exists(d / "overlay.mp4"))
           links += " (<a href=\"" +
-                   html_escape(fs::relative(d / "overlay.mp4", dir, ec).generic_string()) +
+                   markup_escape(fs::relative(d / "overlay.mp4", dir, ec).generic_string()) +
                    "\">video</a>)";
         if (fs::exists(d / "map.png"))
           links += " (<a href=\"" +
-                   html_escape(fs::relative(d / "map.png", dir, ec).generic_string()) +
+                   markup_escape(fs::relative(d / "map.png", dir, ec).generic_string()) +
                    "\">map</a>)";
         links += "<br>";
       }
@@ -177,22 +177,22 @@ void write_regress_report(const fs::path& dir, const nlohmann::json& results,
         const std::string seed = std::to_string(e.value("seed", -1));
         const auto& be = (*base)["episodes"];
         if (be.contains(seed) && be[seed].value("outcome", "") != outcome)
-          changed += "seed " + seed + ": " + html_escape(be[seed].value("outcome", "")) +
-                     " &rarr; " + html_escape(outcome) + "<br>";
+          changed += "seed " + seed + ": " + markup_escape(be[seed].value("outcome", "")) +
+                     " &rarr; " + markup_escape(outcome) + "<br>";
       }
     }
     if (map_png.empty() && !eps.empty()) map_png = episode_dir(eps[0]) / "map.png";
     const std::string uri = thumbnail(map_png, 160);
-    if (!uri.empty()) map = "<img alt=\"map of " + html_escape(name) + "\" src=\"" + uri + "\">";
+    if (!uri.empty()) map = "<img alt=\"map of " + markup_escape(name) + "\" src=\"" + uri + "\">";
     const bool pass = c.value("pass", false);
-    h << "<tr id=\"scenario-" << html_escape(name) << "\" class=\"scenario\"><td>"
-      << html_escape(name) << "</td><td class=\"" << (pass ? "ok\">ok" : "fail\">FAIL")
+    h << "<tr id=\"scenario-" << markup_escape(name) << "\" class=\"scenario\"><td>"
+      << markup_escape(name) << "</td><td class=\"" << (pass ? "ok\">ok" : "fail\">FAIL")
       << "</td><td>" << rate_svg(k, n, min_bound, base_rate) << "<br>" << k << "/" << n
       << (base ? " (baseline " + std::to_string((*base)["successes"].get<int>()) + "/" +
                      std::to_string((*base)["episodes_run"].get<int>()) + ")"
                : "")
-      << "</td><td>" << html_escape(c.value("expect", "")) << "</td><td>"
-      << html_escape(c.value("measured", "")) << "</td><td>" << map << "</td><td>"
+      << "</td><td>" << markup_escape(c.value("expect", "")) << "</td><td>"
+      << markup_escape(c.value("measured", "")) << "</td><td>" << map << "</td><td>"
       << (links.empty() ? "none" : links) << "</td><td>"
       << (base ? (changed.empty() ? "none" : changed) : "no baseline") << "</td></tr>\n";
   }

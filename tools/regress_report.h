@@ -9,8 +9,12 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace roverloop {
+
+// Text made safe inside XML or HTML elements and double-quoted attributes.
+std::string markup_escape(const std::string& s);
 
 // `results`: regress.json's array; `baseline`: a --save-baseline file's JSON (null: none);
 // `out`: the suite's output folder (the episodes' folders). Writes `dir`/index.html.
