@@ -36,7 +36,8 @@ struct RegressOptions {
   double timeout_s = 900;
   std::vector<std::string> set;
   std::string save_baseline, baseline;
-  std::string report;  // folder for the HTML report
+  std::string report;   // folder for the HTML report
+  bool videos = false;  // write each episode's overlay video
   bool exact = false;
 };
 
@@ -285,7 +286,7 @@ int run_regress(const RegressOptions& o) {
       e.dir = fs::path(o.out) / c.name;
       if (seed >= 0) e.dir /= "seed-" + std::to_string(seed);
       e.score = score;
-      e.video = !o.report.empty();  // the report links each failing episode's overlay video
+      e.video = o.videos;  // the report links a failing episode's video when there is one
       e.timeout_s = o.timeout_s;
       list.push_back(episode_job(e));
       specs.push_back(e);
@@ -406,6 +407,9 @@ void add_regress_command(CLI::App& app, int& exit_code) {
                 "compare with a stored baseline: fail on a significant drop of a success rate");
   c->add_option("--report", o->report,
                 "write a self-contained HTML report (index.html) into this folder");
+  c->add_flag("--videos", o->videos,
+              "write each episode's overlay.mp4 (the report links them; the suite takes about "
+              "twice as long)");
   c->add_flag("--exact", o->exact,
               "with --baseline: fail on any episode whose frames differ, naming the first");
   c->callback([o, &exit_code] { exit_code = run_regress(*o); });

@@ -2,7 +2,7 @@
 // Per scenario: pass or fail, the expectation and what was measured, the success rate with its
 // Wilson interval drawn against the bound and the baseline, a thumbnail of an episode's map
 // (the first that did not succeed, else the first), links to the episodes that did not succeed
-// (their summary, overlay video when the suite wrote one, and map), and the seeds whose
+// (their summary, map and, with `regress --videos`, overlay video), and the seeds whose
 // outcome changed from the baseline. Thumbnails are embedded; links are relative to the page,
 // into the suite's output folder.
 #pragma once

@@ -156,8 +156,8 @@ TEST(RegressCli, TheHtmlReportLoadsInABrowserShowsEveryScenarioAndItsLinksResolv
   const std::string base = (dir / "baseline.json").string();
   auto [saved, saved_text] = run(suite + (dir / "a").string() + " --save-baseline " + base);
   ASSERT_EQ(saved, 0) << saved_text;
-  auto [st, text] = run(suite + (dir / "b").string() + " --baseline " + base + " --report " +
-                        (dir / "report").string());
+  auto [st, text] = run(suite + (dir / "b").string() + " --baseline " + base +
+                        " --videos --report " + (dir / "report").string());
   ASSERT_EQ(st, 0) << text;
   const fs::path page = dir / "report" / "index.html";
   ASSERT_TRUE(fs::exists(page)) << text;
