@@ -23,7 +23,17 @@ void YamlReader::finish() const {
   }
 }
 
-void check_unique_keys(const YAML::Node& node, const std::string& file) {
+namespace {
+
+// A scenario tree is small; a larger one is anchors and aliases that expand (each alias a copy
+// of its anchor's tree, nested: exponential), which would take any walk over it out of memory.
+constexpr size_t kMaxNodes = 200000;
+
+void check_unique_keys(const YAML::Node& node, const std::string& file, size_t& nodes) {
+  if (++nodes > kMaxNodes)
+    throw ScenarioError(file + ": more than " + std::to_string(kMaxNodes) +
+                        " YAML nodes once anchors and aliases (&name, *name) are expanded; a "
+                        "scenario needs no aliases: write the values out");
   if (node.IsMap()) {
     std::map<std::string, YAML::Mark> seen;
     for (auto it = node.begin(); it != node.end(); ++it) {
@@ -33,11 +43,18 @@ void check_unique_keys(const YAML::Node& node, const std::string& file) {
         throw ScenarioError(where(file, it->first) + ": key '" + key +
                             "' appears a second time in this mapping (first at line " +
                             std::to_string(first->second.line + 1) + "); keep one of them");
-      check_unique_keys(it->second, file);
+      check_unique_keys(it->second, file, nodes);
     }
   } else if (node.IsSequence()) {
-    for (const YAML::Node& item : node) check_unique_keys(item, file);
+    for (const YAML::Node& item : node) check_unique_keys(item, file, nodes);
   }
+}
+
+}  // namespace
+
+void check_unique_keys(const YAML::Node& node, const std::string& file) {
+  size_t nodes = 0;
+  check_unique_keys(node, file, nodes);
 }
 
 YAML::Node parse_yaml_document(const std::string& text, const std::string& file) {

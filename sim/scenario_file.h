@@ -14,7 +14,8 @@ namespace roverloop::sim {
 // an empty mapping.
 YAML::Node parse_yaml_document(const std::string& text, const std::string& file);
 
-// Throws ScenarioError at the second of two equal keys in any mapping of the tree.
+// Throws ScenarioError at the second of two equal keys in any mapping of the tree, and for a
+// tree of more than 200000 nodes (aliases that expand).
 void check_unique_keys(const YAML::Node& node, const std::string& file);
 
 // Parses `path` and applies the overrides ("a.b.c=value") on top. Throws ScenarioError naming

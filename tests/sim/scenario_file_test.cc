@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <vector>
 
 #include "sim/scenario.h"
 #include "sim/world_params.h"
@@ -99,6 +101,31 @@ TEST(ScenarioFile, AnUnknownPresetNamesTheFileLineAndThePresets) {
     EXPECT_NE(m.find("fancy"), std::string::npos) << m;
     EXPECT_NE(m.find("paper, robust"), std::string::npos) << m;
   }
+}
+
+TEST(ScenarioFile, AliasesThatExpandExponentiallyAreRefusedNotWalked) {
+  // ten levels of ten aliases each: 10^10 nodes once expanded, a few hundred bytes of text
+  std::vector<std::string> levels = {"a0: &a0 [x, x, x, x, x, x, x, x, x, x]"};
+  for (int i = 1; i <= 10; ++i) {
+    std::ostringstream level;
+    level << "a" << i << ": &a" << i << " [*a" << i - 1;
+    for (int k = 1; k < 10; ++k) level << ", *a" << i - 1;
+    level << "]";
+    levels.push_back(level.str());
+  }
+  std::string bomb, value = "{";
+  for (size_t i = 0; i < levels.size(); ++i) {
+    bomb.append(levels[i]).append("\n");
+    value.append(i ? ", " : "").append(levels[i]);
+  }
+  value.append("}");
+  const std::string p = write("bomb.yaml", bomb);
+  EXPECT_NE(error_of(p).find("anchors and aliases"), std::string::npos) << error_of(p);
+  // the same inside one --set value
+  const std::string plain = write("plain.yaml", "seed: 1\n");
+  EXPECT_NE(error_of(plain, {"world.rocks=" + value}).find("anchors and aliases"),
+            std::string::npos)
+      << error_of(plain, {"world.rocks=" + value});
 }
 
 }  // namespace
