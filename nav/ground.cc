@@ -27,6 +27,11 @@ void GroundModel::reserve(size_t n) {
   abs_residual_.reserve(n);
 }
 
+// The normalised ray of a pixel: (x_n, y_n, 1).
+static Eigen::Vector3d ray(const CameraParams& cam, cv::Point2f px) {
+  return {(px.x - cam.cx_px) / cam.fx_px, (px.y - cam.cy_px) / cam.fy_px, 1.0};
+}
+
 void GroundModel::place(const std::vector<FlowVector>& flow, const std::vector<FeatureTtc>& ttc,
                         const FoeResult& foe, double speed_mps, std::vector<FeaturePlace>& out,
                         GroundFit& fit) {
@@ -47,8 +52,7 @@ void GroundModel::place(const std::vector<FlowVector>& flow, const std::vector<F
   inv_ttc_.clear();
   for (size_t i = 0; i < flow.size() && i < ttc.size(); ++i) {
     if (!ttc[i].ok || !(ttc[i].seconds > 0)) continue;
-    const Eigen::Vector3d r((flow[i].to.x - cam_.cx_px) / cam_.fx_px,
-                            (flow[i].to.y - cam_.cy_px) / cam_.fy_px, 1.0);
+    const Eigen::Vector3d r = ray(cam_, flow[i].to);
     if (prior_normal_.dot(r) < p_.min_ray_drop) continue;
     rays_.push_back(r);
     inv_ttc_.push_back(1.0 / ttc[i].seconds);
@@ -101,9 +105,7 @@ void GroundModel::place(const std::vector<FlowVector>& flow, const std::vector<F
   // each feature's place
   for (size_t i = 0; i < flow.size() && i < ttc.size(); ++i) {
     if (!ttc[i].ok) continue;
-    const Eigen::Vector3d r((flow[i].to.x - cam_.cx_px) / cam_.fx_px,
-                            (flow[i].to.y - cam_.cy_px) / cam_.fy_px, 1.0);
-    const Eigen::Vector3d P = ttc[i].seconds * fit.tz_mps * r;
+    const Eigen::Vector3d P = ttc[i].seconds * fit.tz_mps * ray(cam_, flow[i].to);
     const double drop = fit.normal.dot(P);
     FeaturePlace& f = out[i];
     f.lateral_m = static_cast<float>(P.x());

@@ -190,18 +190,22 @@ nlohmann::json baseline_json(const std::vector<Case>& cases) {
 // Compares each case with the baseline: a significant drop of its success rate fails it (one-
 // sided Fisher exact test at its level); with --exact, any episode whose frames differ fails it,
 // naming the first differing frame. Improvements are listed.
-void compare_with_baseline(const RegressOptions& o, std::vector<Case>& cases) {
-  std::ifstream in(o.baseline);
-  if (!in)
-    throw InputError(o.baseline + ": cannot read the baseline (make one with --save-baseline)");
+nlohmann::json read_baseline(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read the baseline (make one with --save-baseline)");
   nlohmann::json b;
   try {
     b = nlohmann::json::parse(in);
   } catch (const std::exception& e) {
-    throw InputError(o.baseline + ": not a baseline file (" + e.what() + ")");
+    throw InputError(path + ": not a baseline file (" + e.what() + ")");
   }
   if (b.value("format", "") != "roverloop-baseline-1")
-    throw InputError(o.baseline + ": not a roverloop baseline (format roverloop-baseline-1)");
+    throw InputError(path + ": not a roverloop baseline (format roverloop-baseline-1)");
+  return b;
+}
+
+void compare_with_baseline(const RegressOptions& o, const nlohmann::json& b,
+                           std::vector<Case>& cases) {
   std::printf("\nagainst the baseline %s:\n", o.baseline.c_str());
   for (Case& c : cases) {
     if (!b["scenarios"].contains(c.name)) {
@@ -331,7 +335,8 @@ int run_regress(const RegressOptions& o) {
       judge(c);
   }
 
-  if (!o.baseline.empty()) compare_with_baseline(o, cases);
+  const nlohmann::json baseline = o.baseline.empty() ? nlohmann::json() : read_baseline(o.baseline);
+  if (!o.baseline.empty()) compare_with_baseline(o, baseline, cases);
 
   int failed = 0;
   double total_wall = 0;
@@ -359,6 +364,7 @@ int run_regress(const RegressOptions& o) {
     j.push_back({{"scenario", c.name},
                  {"file", c.file},
                  {"expect", expectation_text(c)},
+                 {"success_rate_min", c.seeds.empty() ? -1.0 : c.expect.success_rate.min},
                  {"measured", measured_text(c)},
                  {"tests", tests},
                  {"error", c.error},
@@ -368,9 +374,7 @@ int run_regress(const RegressOptions& o) {
   }
   write_json((fs::path(o.out) / "regress.json").string(), j);
   if (!o.report.empty()) {
-    nlohmann::json base;
-    if (!o.baseline.empty()) base = nlohmann::json::parse(std::ifstream(o.baseline));
-    write_regress_report(o.report, j, base, o.out);
+    write_regress_report(o.report, j, baseline, o.out);
     std::printf("wrote the report %s/index.html\n", o.report.c_str());
   }
   if (!o.junit.empty()) write_junit(o.junit, cases, failed, total_wall);

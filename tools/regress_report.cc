@@ -141,12 +141,7 @@ void write_regress_report(const fs::path& dir, const nlohmann::json& results,
     double base_rate = -1;
     if (base && (*base)["episodes_run"].get<int>() > 0)
       base_rate = (*base)["successes"].get<double>() / (*base)["episodes_run"].get<double>();
-    double min_bound = -1;
-    for (const auto& t : c["tests"]) {
-      const std::string what = t.value("test", "");
-      const size_t ge = what.find("success_rate >= ");
-      if (ge == 0) min_bound = std::stod(what.substr(16));
-    }
+    const double min_bound = c.value("success_rate_min", -1.0);
     auto episode_dir = [&](const nlohmann::json& e) {
       const int seed = e.value("seed", -1);
       fs::path d = out / name;
