@@ -51,7 +51,12 @@ void check(const Scenario& s, bool episode) {
   if (rates && !s.expect.outcome.empty())
     throw std::invalid_argument(
         "expect: give either outcome (one seed) or rate bounds over seeds, not both");
-  expected_seeds(s.expect);
+  const std::vector<int> seeds = expected_seeds(s.expect), base = baseline_seeds(s.expect);
+  if (!s.expect.baseline_seeds.empty() &&
+      (seeds.empty() || base.front() > seeds.front() || base.back() < seeds.back()))
+    throw std::invalid_argument("expect.baseline_seeds = '" + s.expect.baseline_seeds +
+                                "' must contain expect.seeds = '" + s.expect.seeds +
+                                "' (the gate's episodes are compared seed by seed)");
   for (const RateBound* b : {&s.expect.success_rate, &s.expect.collision_rate})
     if (b->min > 1 || b->max > 1)
       throw std::invalid_argument("expect: success_rate and collision_rate bounds lie in 0 .. 1");
@@ -72,14 +77,16 @@ std::vector<std::string> expected_outcomes(const ExpectParams& e) {
   return v;
 }
 
-std::vector<int> expected_seeds(const ExpectParams& e) {
+namespace {
+
+std::vector<int> seed_range(const char* field, const std::string& text) {
   std::vector<int> v;
-  if (e.seeds.empty()) return v;
-  const size_t dots = e.seeds.find("..");
+  if (text.empty()) return v;
+  const size_t dots = text.find("..");
   long lo = -1, hi = -1;
   try {
     size_t ua = 0, ub = 0;
-    const std::string a = e.seeds.substr(0, dots), b = e.seeds.substr(dots + 2);
+    const std::string a = text.substr(0, dots), b = text.substr(dots + 2);
     lo = std::stol(a, &ua);
     hi = std::stol(b, &ub);
     if (dots == std::string::npos || ua != a.size() || ub != b.size()) lo = -1;
@@ -87,11 +94,22 @@ std::vector<int> expected_seeds(const ExpectParams& e) {
     lo = -1;
   }
   if (lo < 0 || hi < lo || hi > 2147483647 || hi - lo >= 100000)
-    throw std::invalid_argument("expect.seeds = '" + e.seeds +
+    throw std::invalid_argument(std::string(field) + " = '" + text +
                                 "' is not a seed range: write A..B with 0 <= A <= B (at most "
                                 "100000 seeds)");
   for (long i = lo; i <= hi; ++i) v.push_back(static_cast<int>(i));
   return v;
+}
+
+}  // namespace
+
+std::vector<int> expected_seeds(const ExpectParams& e) {
+  return seed_range("expect.seeds", e.seeds);
+}
+
+std::vector<int> baseline_seeds(const ExpectParams& e) {
+  return e.baseline_seeds.empty() ? expected_seeds(e)
+                                  : seed_range("expect.baseline_seeds", e.baseline_seeds);
 }
 
 bool has_rate_bounds(const ExpectParams& e) {

@@ -113,6 +113,9 @@ struct ExpectParams {
   std::string outcome;             // expected outcome for `regress`; alternatives with '|', e.g.
                                    // "success|collision"; empty = no expectation
   std::string seeds;               // "A..B": the rate expectations run every seed of the range
+  std::string baseline_seeds;      // "A..B" containing `seeds`: the seeds `regress
+                                   // --save-baseline` runs (more seeds make a sharper baseline to
+                                   // compare the gate's run with); empty = `seeds`
   RateBound success_rate;          // share of episodes that succeed
   RateBound collision_rate;        // share of episodes that end in a collision
   RateBound false_alarms_per_10m;  // avoidance manoeuvres without a hazard, per 10 m driven
@@ -123,6 +126,9 @@ template <class V>
 void visit_fields(ExpectParams& p, V& v) {
   v.field({"outcome", 0, 0, "", "expected outcome(s), '|'-separated"}, p.outcome);
   v.field({"seeds", 0, 0, "", "A..B: expect rates over these seeds"}, p.seeds);
+  v.field({"baseline_seeds", 0, 0, "",
+           "A..B containing seeds: what --save-baseline runs (default: seeds)"},
+          p.baseline_seeds);
   v.group("success_rate", p.success_rate);
   v.group("collision_rate", p.collision_rate);
   v.group("false_alarms_per_10m", p.false_alarms_per_10m);
@@ -155,6 +161,8 @@ bool outcome_expected(const ExpectParams& e, const std::string& outcome);
 // The seeds of a rate expectation (empty when there is none). Throws std::invalid_argument for
 // a range that is not A..B with 0 <= A <= B.
 std::vector<int> expected_seeds(const ExpectParams& e);
+// The seeds a baseline of the scenario holds: `baseline_seeds`, or else `seeds`.
+std::vector<int> baseline_seeds(const ExpectParams& e);
 // Whether any rate bound is set.
 bool has_rate_bounds(const ExpectParams& e);
 

@@ -28,6 +28,8 @@ namespace {
 // A scenario tree is small; a larger one is anchors and aliases that expand (each alias a copy
 // of its anchor's tree, nested: exponential), which would take any walk over it out of memory.
 constexpr size_t kMaxNodes = 200000;
+// A base chain deeper than this is a mistake (or a loop through differently named paths).
+constexpr size_t kMaxBaseDepth = 8;
 
 void check_unique_keys(const YAML::Node& node, const std::string& file, size_t& nodes) {
   if (++nodes > kMaxNodes)
@@ -105,7 +107,9 @@ YAML::Node without_marks(const YAML::Node& n) {
 
 }  // namespace
 
-YAML::Node load_layered(const std::string& path, const std::vector<std::string>& overrides) {
+namespace {
+
+YAML::Node read_yaml_file(const std::string& path) {
   if (!std::filesystem::exists(path))
     throw ScenarioError(path + ": no such scenario file (scenarios live in scenarios/*.yaml)");
   if (std::filesystem::is_directory(path))
@@ -115,7 +119,75 @@ YAML::Node load_layered(const std::string& path, const std::vector<std::string>&
   std::string text((std::istreambuf_iterator<char>(in)), {});
   if (!in.good() && !in.eof())
     throw ScenarioError(path + ": cannot read the scenario file (permissions?)");
-  YAML::Node root = parse_yaml_document(text, path);
+  return parse_yaml_document(text, path);
+}
+
+// The base chain of `path`, the deepest base first, each tree without its `base:` key.
+void collect_layers(const std::string& path, std::vector<ScenarioLayer>& layers,
+                    std::vector<std::string>& chain) {
+  const std::string canonical = std::filesystem::weakly_canonical(path).string();
+  for (const std::string& c : chain)
+    if (c == canonical)
+      throw ScenarioError(path + ": is its own base (through " + chain.back() +
+                          "); a base chain must end in a file without base:");
+  if (chain.size() >= kMaxBaseDepth)
+    throw ScenarioError(path + ": more than " + std::to_string(kMaxBaseDepth) +
+                        " bases deep; flatten the chain");
+  YAML::Node root = read_yaml_file(path);
+  if (const YAML::Node b = root["base"]) {
+    if (!b.IsScalar() || b.Scalar().empty())
+      throw ScenarioError(where(path, b) +
+                          ": base must be one file name, relative to this file's folder");
+    std::filesystem::path base = b.Scalar();
+    if (base.is_relative()) base = std::filesystem::path(path).parent_path() / base;
+    if (!std::filesystem::is_regular_file(base))
+      throw ScenarioError(where(path, b) + ": base " + b.Scalar() + ": no such file (" +
+                          base.string() + "; a base is relative to this file's folder)");
+    chain.push_back(canonical);
+    collect_layers(base.string(), layers, chain);
+    chain.pop_back();
+    root.remove("base");
+  }
+  layers.push_back({path, root});
+}
+
+// `over` laid on `under` as a JSON merge patch (RFC 7386): mappings merge key by key, a null
+// removes what the layers under it set (back to the default), anything else replaces. In a file
+// without a base (`patch` false) a null stays, for the reader to refuse as an empty value.
+YAML::Node merge(const YAML::Node& under, const YAML::Node& over, bool patch) {
+  if (!under.IsMap() || !over.IsMap()) return over;
+  // keys are the parsed key nodes (their marks name the line of an unknown key); yaml-cpp
+  // looks node keys up by identity, so each key goes in once, from the layer that sets it
+  YAML::Node out(YAML::NodeType::Map);
+  for (auto it = under.begin(); it != under.end(); ++it) {
+    const YAML::Node above = over[it->first.Scalar()];
+    if (!above) out[it->first] = it->second;
+  }
+  for (auto it = over.begin(); it != over.end(); ++it) {
+    const YAML::Node below = under[it->first.Scalar()];
+    if (patch && it->second.IsNull()) continue;
+    out[it->first] = below ? merge(below, it->second, patch) : it->second;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<ScenarioLayer> load_layers(const std::string& path) {
+  std::vector<ScenarioLayer> layers;
+  std::vector<std::string> chain;
+  collect_layers(path, layers, chain);
+  return layers;
+}
+
+YAML::Node load_layered(const std::string& path, const std::vector<std::string>& overrides) {
+  return apply_overrides(load_layers(path), overrides);
+}
+
+YAML::Node apply_overrides(const std::vector<ScenarioLayer>& layers,
+                           const std::vector<std::string>& overrides) {
+  YAML::Node root(YAML::NodeType::Map);
+  for (size_t i = 0; i < layers.size(); ++i) root = merge(root, layers[i].root, i > 0);
   for (const std::string& o : overrides) {
     const size_t eq = o.find('=');
     if (eq == std::string::npos || eq == 0)

@@ -177,9 +177,14 @@ nlohmann::json baseline_json(const std::vector<Case>& cases) {
   nlohmann::json b = {{"format", "roverloop-baseline-1"}, {"scenarios", nlohmann::json::object()}};
   for (const Case& c : cases) {
     nlohmann::json eps = nlohmann::json::object();
-    for (const auto& e : c.episodes)
-      eps[std::to_string(e["seed"].get<int>())] = {{"outcome", e["outcome"]},
-                                                   {"frames_hash", e["frames_hash"]}};
+    // frame hashes only for the gate's seeds: --exact compares those; the rest are counts
+    const std::vector<int> gate = sim::expected_seeds(c.expect);
+    for (const auto& e : c.episodes) {
+      const int seed = e["seed"].get<int>();
+      nlohmann::json& ep = eps[std::to_string(seed)] = {{"outcome", e["outcome"]}};
+      if (gate.empty() || std::find(gate.begin(), gate.end(), seed) != gate.end())
+        ep["frames_hash"] = e["frames_hash"];
+    }
     b["scenarios"][c.name] = {{"episodes_run", c.episodes.size()}, {"successes", c.successes},
                               {"collisions", c.collisions},        {"false_alarms", c.false_alarms},
                               {"distance_m", c.distance_m},        {"episodes", eps}};
@@ -231,7 +236,7 @@ void compare_with_baseline(const RegressOptions& o, const nlohmann::json& b,
     if (!o.exact) continue;
     for (const auto& e : c.episodes) {
       const std::string seed = std::to_string(e["seed"].get<int>());
-      if (!s["episodes"].contains(seed)) continue;
+      if (!s["episodes"].contains(seed) || !s["episodes"][seed].contains("frames_hash")) continue;
       const std::string a = s["episodes"][seed]["frames_hash"], h = e["frames_hash"];
       if (a == h) continue;
       size_t f = 0;
@@ -264,7 +269,9 @@ int run_regress(const RegressOptions& o) {
     c.file = f.string();
     c.name = s.name.empty() ? f.stem().string() : s.name;
     c.expect = s.expect;
-    c.seeds = sim::expected_seeds(s.expect);
+    // a baseline may hold more seeds than the gate runs: a sharper rate to compare against
+    c.seeds =
+        o.save_baseline.empty() ? sim::expected_seeds(s.expect) : sim::baseline_seeds(s.expect);
     if (o.seeds > 0 && static_cast<int>(c.seeds.size()) > o.seeds) c.seeds.resize(o.seeds);
     cases.push_back(c);
   }
@@ -406,7 +413,8 @@ void add_regress_command(CLI::App& app, int& exit_code) {
                 "override a field in every scenario: path.to.field=value (repeatable)");
   c->add_option("--timeout", o->timeout_s, "wall-time limit per episode, s")->capture_default_str();
   c->add_option("--save-baseline", o->save_baseline,
-                "store each scenario's rates and each episode's per-frame hashes here");
+                "run each scenario over expect.baseline_seeds (default: expect.seeds) and store "
+                "its rates and the gate seeds' per-frame hashes here");
   c->add_option("--baseline", o->baseline,
                 "compare with a stored baseline: fail on a significant drop of a success rate");
   c->add_option("--report", o->report,

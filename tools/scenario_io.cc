@@ -11,8 +11,7 @@ namespace roverloop {
 sim::Scenario load_scenario(const std::string& path, const std::vector<std::string>& set,
                             bool episode) {
   try {
-    const YAML::Node root = sim::load_layered(path, set);
-    sim::Scenario s = sim::read_scenario<sim::Scenario>(root, path);
+    sim::Scenario s = sim::read_layered<sim::Scenario>(path, set);
     sim::check(s, episode);
     return s;
   } catch (const sim::ScenarioError& e) {

@@ -135,6 +135,13 @@ TEST(Episode, AnEpisodeScenarioNeedsAGoalAndKnownExpectations) {
   s.goal.kind = "target";
   s.goal.target_rock = 3;  // open_plain has no rocks
   EXPECT_THROW(check(s, true), std::invalid_argument);
+  s = load("open_plain");  // a baseline's seeds must contain the gate's
+  s.expect.seeds = "0..9";
+  s.expect.baseline_seeds = "0..99";
+  EXPECT_NO_THROW(check(s, true));
+  EXPECT_EQ(baseline_seeds(s.expect).size(), 100u);
+  s.expect.baseline_seeds = "5..99";
+  EXPECT_THROW(check(s, true), std::invalid_argument);
 }
 
 TEST(Episode, FootprintGapIsTheDistanceFromTheRectangleToTheRockEdge) {

@@ -42,6 +42,53 @@ TEST(ScenarioFile, LayersDefaultsFileAndOverrides) {
   EXPECT_EQ(dump_scenario(t), dump_scenario(s));
 }
 
+std::string layered_error(const std::string& path) {
+  try {
+    read_layered<WorldScenario>(path, {});
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScenarioFile, AFileLaysItselfOverItsBaseLikeOverrides) {
+  std::filesystem::create_directories(testing::TempDir() + "/common");
+  write("common/field.yaml",
+        "seed: 3\nworld:\n  rocks: {k: 0.1, d_min_m: 0.2}\nrover: {mass_kg: 9}\n");
+  const std::string p =
+      write("on_base.yaml", "base: common/field.yaml\nworld:\n  rocks: {k: 0.16}\n");
+  const WorldScenario s = read_layered<WorldScenario>(p, {"rover.mass_kg=7"});
+  EXPECT_EQ(s.seed, 3);                          // from the base
+  EXPECT_DOUBLE_EQ(s.world.rocks.k, 0.16);       // the file over the base
+  EXPECT_DOUBLE_EQ(s.world.rocks.d_min_m, 0.2);  // a mapping merges key by key
+  EXPECT_DOUBLE_EQ(s.rover.mass_kg, 7.0);        // --set over both
+  // a null removes what the base set: back to the documented default
+  const std::string unset =
+      write("unset.yaml", "base: common/field.yaml\nrover: {mass_kg: null}\n");
+  EXPECT_DOUBLE_EQ(read_layered<WorldScenario>(unset, {}).rover.mass_kg, RoverParams{}.mass_kg);
+  // a base of a base, relative to each file's own folder
+  const std::string q = write("common/two.yaml", "base: field.yaml\nseed: 5\n");
+  const std::string r = write("on_two.yaml", "base: common/two.yaml\n");
+  EXPECT_EQ(read_layered<WorldScenario>(r, {}).seed, 5);
+  EXPECT_DOUBLE_EQ(read_layered<WorldScenario>(q, {}).world.rocks.k, 0.1);
+  // an error in a base names the base's file and line, not the file that uses it
+  write("common/bad.yaml", "seed: 1\nworld:\n  rocks: {k: 7}\n");
+  const std::string uses_bad = write("uses_bad.yaml", "base: common/bad.yaml\n");
+  EXPECT_NE(layered_error(uses_bad).find("common/bad.yaml:3: world.rocks.k = 7 is out of range"),
+            std::string::npos)
+      << layered_error(uses_bad);
+  // a missing base, a loop and a non-scalar base are one clear error each
+  const std::string missing = write("missing.yaml", "seed: 1\nbase: nowhere.yaml\n");
+  EXPECT_NE(layered_error(missing).find(missing + ":2: base nowhere.yaml: no such file"),
+            std::string::npos)
+      << layered_error(missing);
+  write("loop_a.yaml", "base: loop_b.yaml\n");
+  const std::string loop = write("loop_b.yaml", "base: loop_a.yaml\n");
+  EXPECT_NE(layered_error(loop).find("is its own base"), std::string::npos) << layered_error(loop);
+  const std::string list = write("list.yaml", "base: [a.yaml, b.yaml]\n");
+  EXPECT_NE(layered_error(list).find("base must be one file name"), std::string::npos);
+}
+
 TEST(ScenarioFile, ErrorsNameFileLineKeyAndRange) {
   const std::string unknown = write("unknown.yaml", "seed: 1\nworld:\n  rocks:\n    kk: 0.1\n");
   EXPECT_EQ(error_of(unknown).rfind(unknown + ":4: unknown key 'world.rocks.kk'", 0), 0u)

@@ -25,6 +25,18 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
+// A scenario laid over a shipped one (`base:`); the null fields drop the shipped expectation's.
+std::string on_shipped(const std::string& name, const std::string& body) {
+  return "base: " + kScenarios + name + ".yaml\n" + body;
+}
+// An `expect:` with these fields only: the shipped rate fields it does not set are nulled.
+std::string expect_only(const std::string& fields) {
+  std::string e = "expect: {" + fields;
+  for (const std::string k : {"seeds", "baseline_seeds", "success_rate", "false_alarms_per_10m"})
+    if ((", " + fields).find(", " + k + ":") == std::string::npos) e += ", " + k + ": null";
+  return e + "}\n";
+}
+
 size_t lines(const fs::path& p) {
   std::ifstream in(p);
   size_t n = 0;
@@ -90,15 +102,10 @@ TEST(RegressCli, AnOutcomeThatDiffersFromItsExpectationFailsTheSuite) {
   const fs::path dir = fresh_dir("regress");
   fs::create_directories(dir / "suite");
   // the open plain cut to 3 s: expected to time out (passes), and expected to succeed (fails)
-  std::ifstream in(kScenarios + "open_plain.yaml");
-  const std::string plain((std::istreambuf_iterator<char>(in)), {});
   auto variant = [&](const std::string& name, const std::string& expect) {
-    std::string t = plain;
-    t.replace(t.find("name: open_plain"), 16, "name: " + name);
-    t.replace(t.find("max_time_s: 90"), 14, "max_time_s: 3");
-    const size_t e = t.find("expect:");
-    t = t.substr(0, e) + "expect: {outcome: " + expect + "}\n";
-    std::ofstream(dir / "suite" / (name + ".yaml")) << t;
+    std::ofstream(dir / "suite" / (name + ".yaml"))
+        << on_shipped("open_plain", "name: " + name + "\nlimits: {max_time_s: 3}\n" +
+                                        expect_only("outcome: " + expect));
   };
   variant("plain_ok", "timeout");
   variant("plain_short", "success");
@@ -119,15 +126,19 @@ TEST(RegressCli, AnOutcomeThatDiffersFromItsExpectationFailsTheSuite) {
 TEST(RegressCli, ExactAgainstABaselineNamesTheFirstDifferingFrame) {
   const fs::path dir = fresh_dir("regress_exact");
   fs::create_directories(dir / "suite");
-  std::ifstream in(kScenarios + "open_plain.yaml");
-  std::string t((std::istreambuf_iterator<char>(in)), {});
-  t.replace(t.find("max_time_s: 90"), 14, "max_time_s: 3");
-  t = t.substr(0, t.find("expect:")) + "expect: {seeds: 0..1, success_rate: {min: 0}}\n";
-  std::ofstream(dir / "suite" / "plain.yaml") << t;
+  std::ofstream(dir / "suite" / "plain.yaml") << on_shipped(
+      "open_plain", "limits: {max_time_s: 3}\n" + expect_only("seeds: 0..1, baseline_seeds: 0..2, "
+                                                              "success_rate: {min: 0}"));
   const std::string suite = "regress " + (dir / "suite").string() + " --jobs 2 --out ";
   const std::string base = (dir / "baseline.json").string();
   auto [saved, saved_text] = run(suite + (dir / "a").string() + " --save-baseline " + base);
   ASSERT_EQ(saved, 0) << saved_text;
+  // the baseline ran its own, wider range; frame hashes are kept for the gate's seeds only
+  const nlohmann::json b = nlohmann::json::parse(std::ifstream(base));
+  const nlohmann::json& plain = b["scenarios"]["open_plain"];
+  EXPECT_EQ(plain["episodes_run"], 3);
+  EXPECT_TRUE(plain["episodes"]["1"].contains("frames_hash"));
+  EXPECT_FALSE(plain["episodes"]["2"].contains("frames_hash"));
   auto [same, same_text] = run(suite + (dir / "b").string() + " --baseline " + base + " --exact");
   EXPECT_EQ(same, 0) << same_text;
   EXPECT_NE(same_text.find("same"), std::string::npos) << same_text;
@@ -145,12 +156,9 @@ TEST(RegressCli, ExactAgainstABaselineNamesTheFirstDifferingFrame) {
 TEST(RegressCli, TheHtmlReportLoadsInABrowserShowsEveryScenarioAndItsLinksResolve) {
   const fs::path dir = fresh_dir("regress_report");
   fs::create_directories(dir / "suite");
-  for (const char* name : {"open_plain", "stop_wall"}) {
-    std::ifstream in(kScenarios + name + std::string(".yaml"));
-    std::string t((std::istreambuf_iterator<char>(in)), {});
-    t = t.substr(0, t.find("expect:")) + "expect: {seeds: 0..1, success_rate: {min: 0}}\n";
-    std::ofstream(dir / "suite" / (std::string(name) + ".yaml")) << t;
-  }
+  for (const char* name : {"open_plain", "stop_wall"})
+    std::ofstream(dir / "suite" / (std::string(name) + ".yaml"))
+        << on_shipped(name, expect_only("seeds: 0..1, success_rate: {min: 0}"));
   const std::string suite =
       "regress " + (dir / "suite").string() + " --jobs 2 --set limits.max_time_s=4 --out ";
   const std::string base = (dir / "baseline.json").string();
@@ -191,10 +199,8 @@ TEST(RegressCli, ARateOverSeedsFailsAWeakenedNavigatorAndPassesAHarmlessChange) 
   const fs::path dir = fresh_dir("regress_rates");
   fs::create_directories(dir / "suite");
   // the wall that the rover must stop in front of: it does on every seed of 0..7
-  std::ifstream in(kScenarios + "stop_wall.yaml");
-  std::string t((std::istreambuf_iterator<char>(in)), {});
-  t = t.substr(0, t.find("expect:")) + "expect: {seeds: 0..5, success_rate: {min: 0.5}}\n";
-  std::ofstream(dir / "suite" / "stop_wall_rate.yaml") << t;
+  std::ofstream(dir / "suite" / "stop_wall_rate.yaml")
+      << on_shipped("stop_wall", expect_only("seeds: 0..5, success_rate: {min: 0.5}"));
   const std::string suite = "regress " + (dir / "suite").string() + " --jobs 2 --out ";
   // a harmless change: a little more read noise
   auto [ok, ok_text] =
