@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 #include <thread>
+
+#include "tools/input_error.h"
 
 namespace roverloop {
 namespace fs = std::filesystem;
@@ -12,7 +15,8 @@ Job episode_job(const EpisodeSpec& e) {
   std::error_code ec;
   fs::create_directories(e.dir, ec);
   Job j;
-  j.argv = {self_path(), "run", e.scenario, "-q", "--out", e.dir.string()};
+  j.argv = e.launcher;
+  j.argv.insert(j.argv.end(), {self_path(), "run", e.scenario, "-q", "--out", e.dir.string()});
   if (!e.video) j.argv.push_back("--no-video");
   if (e.score) j.argv.push_back("--score");
   for (const std::string& s : e.set) j.argv.insert(j.argv.end(), {"--set", s});
@@ -21,6 +25,15 @@ Job episode_job(const EpisodeSpec& e) {
   j.timeout_s = e.timeout_s;
   j.memory_limit_mb = e.memory_limit_mb;
   return j;
+}
+
+std::vector<std::string> parse_launcher(const std::string& text) {
+  std::vector<std::string> words;
+  std::istringstream in(text);
+  for (std::string w; in >> w;) words.push_back(w);
+  if (!text.empty() && words.empty())
+    throw InputError("--launcher '" + text + "': names no program (e.g. --launcher 'nice -n 10')");
+  return words;
 }
 
 int episode_parallelism(int requested) {
@@ -45,7 +58,9 @@ nlohmann::json episode_record(const EpisodeSpec& e, const ProcessResult& pr) {
     rec["stderr"] = tail();
   } else if (pr.exit_code != 0) {
     const std::string err = tail();
-    const bool oom = err.find("bad_alloc") != std::string::npos;
+    // std::bad_alloc, or OpenCV's allocator refusing
+    const bool oom = err.find("bad_alloc") != std::string::npos ||
+                     err.find("Insufficient memory") != std::string::npos;
     rec["outcome"] = oom ? "out_of_memory" : "error";
     rec["cause"] = oom ? "ran out of memory (limit " + std::to_string(e.memory_limit_mb) + " MB)"
                        : "exit code " + std::to_string(pr.exit_code);

@@ -13,16 +13,22 @@
 namespace roverloop {
 
 struct EpisodeSpec {
-  std::string scenario;          // scenario file
-  std::vector<std::string> set;  // --set overrides, in order (the seed among them)
-  std::filesystem::path dir;     // the episode's folder (created)
-  bool score = false;            // run --score (the perception scorecard)
-  bool video = false;            // write overlay.mp4
-  double timeout_s = 0;          // wall-time limit (0 = none)
-  double memory_limit_mb = 0;    // address-space limit (0 = none)
+  std::string scenario;               // scenario file
+  std::vector<std::string> set;       // --set overrides, in order (the seed among them)
+  std::filesystem::path dir;          // the episode's folder (created)
+  bool score = false;                 // run --score (the perception scorecard)
+  bool video = false;                 // write overlay.mp4
+  double timeout_s = 0;               // wall-time limit (0 = none)
+  double memory_limit_mb = 0;         // address-space limit (0 = none)
+  std::vector<std::string> launcher;  // a command the child runs under (`nice -n 10`,
+                                      // `taskset -c 1`, a wrapper script); empty = none
 };
 
-// The child job for one episode (colour-only, quiet, a video only when asked).
+// `--launcher` text split at white space; a launcher that names no program is an InputError.
+std::vector<std::string> parse_launcher(const std::string& text);
+
+// The child job for one episode (colour-only, quiet, a video only when asked): the launcher's
+// words, then `roverloop run SCENARIO -q --out DIR` and the overrides.
 Job episode_job(const EpisodeSpec& e);
 
 // The number of episodes to run at once: `requested` when > 0, else one per core. Children

@@ -39,6 +39,7 @@ struct RegressOptions {
   std::string report;   // folder for the HTML report
   bool videos = false;  // write each episode's overlay video
   bool exact = false;
+  std::string launcher;  // a command each episode runs under
 };
 
 // One test of a rate against a bound.
@@ -252,15 +253,12 @@ void compare_with_baseline(const RegressOptions& o, const nlohmann::json& b,
   }
 }
 
-int run_regress(const RegressOptions& o) {
-  if (o.exact && o.baseline.empty()) throw InputError("--exact needs --baseline FILE");
-  if (!fs::is_directory(o.dir)) throw InputError(o.dir + ": not a folder of scenario files");
-  if (o.seeds < 0) throw InputError("--seeds must be 1 or more (0: each scenario's own range)");
+// Every file is loaded first: a broken scenario stops the suite before anything runs.
+std::vector<Case> load_cases(const RegressOptions& o) {
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(o.dir))
     if (e.path().extension() == ".yaml") files.push_back(e.path());
   std::sort(files.begin(), files.end());
-  // every file is loaded first: a broken scenario stops the suite before anything runs
   std::vector<Case> cases;
   for (const fs::path& f : files) {
     const sim::Scenario s = load_scenario(f.string(), o.set, true);
@@ -276,10 +274,13 @@ int run_regress(const RegressOptions& o) {
     cases.push_back(c);
   }
   if (cases.empty()) throw InputError(o.dir + ": no scenario with an expect:");
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec) throw InputError(o.out + ": cannot create the output folder");
+  return cases;
+}
 
+// Runs every episode of every case as its own process, `jobs` at a time, and adds each result
+// to its case as it comes in.
+void run_cases(const RegressOptions& o, std::vector<Case>& cases) {
+  const std::vector<std::string> launcher = parse_launcher(o.launcher);
   const int jobs = episode_parallelism(o.jobs);
   std::vector<Job> list;
   std::vector<EpisodeSpec> specs;
@@ -299,6 +300,7 @@ int run_regress(const RegressOptions& o) {
       e.score = score;
       e.video = o.videos;  // the report links a failing episode's video when there is one
       e.timeout_s = o.timeout_s;
+      e.launcher = launcher;
       list.push_back(episode_job(e));
       specs.push_back(e);
       owner.push_back({i, seed});
@@ -310,26 +312,25 @@ int run_regress(const RegressOptions& o) {
   size_t finished = 0;
   run_jobs(list, jobs, [&](size_t j, const ProcessResult& r) {
     Case& c = cases[owner[j].first];
+    const int seed = owner[j].second;
     nlohmann::json rec = episode_record(specs[j], r);
-    rec["seed"] = owner[j].second;
+    rec["seed"] = seed;
     rec["frames_hash"] = frame_hashes(specs[j].dir);
     c.wall_s += r.wall_s;
     const std::string outcome = rec["outcome"];
     const bool ran = rec.contains("metrics");
+    const std::string seed_text = seed >= 0 ? "seed " + std::to_string(seed) : "";
     if (!ran)
-      c.error = (owner[j].second >= 0 ? "seed " + std::to_string(owner[j].second) + ": " : "") +
-                outcome + " (" + rec["cause"].get<std::string>() + "; see " + list[j].stderr_path +
-                ")";
+      c.error = (seed >= 0 ? seed_text + ": " : "") + outcome + " (" +
+                rec["cause"].get<std::string>() + "; see " + list[j].stderr_path + ")";
     c.successes += outcome == "success";
     c.collisions += outcome == "collision";
     if (ran) c.distance_m += rec["metrics"]["distance_m"].get<double>();
     if (rec.contains("score")) c.false_alarms += rec["score"]["false_alarms"].get<int>();
     c.episodes.push_back(rec);
     ++finished;
-    std::fprintf(
-        stderr, "  [%zu/%zu] %-16s %s%s\n", finished, list.size(), c.name.c_str(),
-        owner[j].second >= 0 ? ("seed " + std::to_string(owner[j].second) + " ").c_str() : "",
-        outcome.c_str());
+    std::fprintf(stderr, "  [%zu/%zu] %-16s %s%s\n", finished, list.size(), c.name.c_str(),
+                 seed >= 0 ? (seed_text + " ").c_str() : "", outcome.c_str());
   });
   for (Case& c : cases) {
     std::sort(c.episodes.begin(), c.episodes.end(), [](const auto& a, const auto& b) {
@@ -341,16 +342,14 @@ int run_regress(const RegressOptions& o) {
     else
       judge(c);
   }
+}
 
-  const nlohmann::json baseline = o.baseline.empty() ? nlohmann::json() : read_baseline(o.baseline);
-  if (!o.baseline.empty()) compare_with_baseline(o, baseline, cases);
-
+// The table on stdout; returns the number of failed cases.
+int print_table(const std::vector<Case>& cases) {
   int failed = 0;
-  double total_wall = 0;
   std::printf("\n%-16s %-6s %s\n", "scenario", "result", "expected -> measured");
   for (const Case& c : cases) {
     failed += !c.pass;
-    total_wall += c.wall_s;
     std::printf("%-16s %-6s %s -> %s\n", c.name.c_str(), c.pass ? "ok" : "FAIL",
                 expectation_text(c).c_str(), measured_text(c).c_str());
   }
@@ -358,7 +357,11 @@ int run_regress(const RegressOptions& o) {
       "\n%zu scenarios, %d failed (rates: one-sided tests; a scenario fails when its rate "
       "is significantly worse than the bound)\n",
       cases.size(), failed);
+  return failed;
+}
 
+// regress.json: per case its expectation, tests, verdict and episodes.
+nlohmann::json results_json(const std::vector<Case>& cases) {
   nlohmann::json j = nlohmann::json::array();
   for (const Case& c : cases) {
     nlohmann::json tests = nlohmann::json::array();
@@ -379,11 +382,31 @@ int run_regress(const RegressOptions& o) {
                  {"wall_s", c.wall_s},
                  {"episodes", c.episodes}});
   }
+  return j;
+}
+
+int run_regress(const RegressOptions& o) {
+  if (o.exact && o.baseline.empty()) throw InputError("--exact needs --baseline FILE");
+  if (!fs::is_directory(o.dir)) throw InputError(o.dir + ": not a folder of scenario files");
+  if (o.seeds < 0) throw InputError("--seeds must be 1 or more (0: each scenario's own range)");
+  parse_launcher(o.launcher);
+  std::vector<Case> cases = load_cases(o);
+  // the baseline too is read before anything runs: a wrong path costs no suite run
+  const nlohmann::json baseline = o.baseline.empty() ? nlohmann::json() : read_baseline(o.baseline);
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) throw InputError(o.out + ": cannot create the output folder");
+  run_cases(o, cases);
+  if (!o.baseline.empty()) compare_with_baseline(o, baseline, cases);
+  const int failed = print_table(cases);
+  const nlohmann::json j = results_json(cases);
   write_json((fs::path(o.out) / "regress.json").string(), j);
   if (!o.report.empty()) {
     write_regress_report(o.report, j, baseline, o.out);
     std::printf("wrote the report %s/index.html\n", o.report.c_str());
   }
+  double total_wall = 0;
+  for (const Case& c : cases) total_wall += c.wall_s;
   if (!o.junit.empty()) write_junit(o.junit, cases, failed, total_wall);
   if (!o.save_baseline.empty()) {
     write_json(o.save_baseline, baseline_json(cases));
@@ -422,6 +445,8 @@ void add_regress_command(CLI::App& app, int& exit_code) {
   c->add_flag("--videos", o->videos,
               "write each episode's overlay.mp4 (the report links them; the suite takes about "
               "twice as long)");
+  c->add_option("--launcher", o->launcher,
+                "run each episode under this command, split at spaces (e.g. 'nice -n 10')");
   c->add_flag("--exact", o->exact,
               "with --baseline: fail on any episode whose frames differ, naming the first");
   c->callback([o, &exit_code] { exit_code = run_regress(*o); });

@@ -3,7 +3,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -12,7 +11,6 @@
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <thread>
 #include <vector>
 
 #include "nav/overlay.h"
@@ -62,21 +60,6 @@ int run_run(const RunOptions& o, std::string& out_dir) {
   if (o.dump_config) {
     std::cout << sim::dump_scenario(sc);
     return 0;
-  }
-  // test hooks for the sweep's isolation tests: an episode that crashes or hangs
-  auto hook = [&](const char* name) {
-    const char* v = std::getenv(name);
-    return v && std::atoi(v) == sc.seed;
-  };
-  if (hook("ROVERLOOP_TEST_CRASH_SEED")) std::abort();
-  if (hook("ROVERLOOP_TEST_HANG_SEED"))
-    for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
-  if (hook("ROVERLOOP_TEST_BLOWUP_SEED")) {  // grows until the allocator refuses
-    std::vector<std::unique_ptr<char[]>> hog;
-    for (;;) {
-      hog.emplace_back(new char[64 << 20]);
-      std::fill_n(hog.back().get(), 64 << 20, 1);
-    }
   }
   const std::string out =
       o.out.empty() ? "runs/" + (sc.name.empty() ? fs::path(o.scenario).stem().string() : sc.name) +

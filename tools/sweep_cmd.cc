@@ -37,6 +37,7 @@ struct SweepOptions {
   bool resume = false, plan = false;
   std::string shard = "0/1";
   double memory_limit_mb = 4096;  // 0: none; else kMinMemoryLimitMb .. kMaxMemoryLimitMb
+  std::string launcher;           // a command each episode runs under
   std::vector<std::string> merge_dirs;
 };
 
@@ -97,6 +98,7 @@ int run_sweep(const SweepOptions& o) {
     throw InputError("--memory-limit-mb " + std::to_string(o.memory_limit_mb) +
                      ": too little for any episode to start; give 0 (no limit) or at least " +
                      std::to_string(static_cast<int>(SweepOptions::kMinMemoryLimitMb)));
+  const std::vector<std::string> launcher = parse_launcher(o.launcher);
   const std::vector<SweepEpisode> all = spec.episodes();
   std::vector<SweepEpisode> mine;
   for (const SweepEpisode& e : all)
@@ -159,6 +161,7 @@ int run_sweep(const SweepOptions& o) {
     es.score = spec.score;
     es.timeout_s = spec.timeout_s;
     es.memory_limit_mb = o.memory_limit_mb;
+    es.launcher = launcher;
     list.push_back(episode_job(es));
     specs.push_back(es);
   }
@@ -270,6 +273,8 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   c->add_flag("--plan", o->plan, "print the number of episodes and a time estimate, run nothing");
   c->add_option("--shard", o->shard, "run the I-th of N deterministic slices: I/N")
       ->capture_default_str();
+  c->add_option("--launcher", o->launcher,
+                "run each episode under this command, split at spaces (e.g. 'nice -n 10')");
   c->add_option("--memory-limit-mb", o->memory_limit_mb,
                 "address-space limit per episode (0 = none)")
       ->capture_default_str()

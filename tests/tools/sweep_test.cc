@@ -11,6 +11,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -45,6 +46,26 @@ fs::path small_spec(const fs::path& d, const std::string& extra = "") {
                    << "      world.terrain.size_m=12, camera.shadow_map_px=0]\n"
                    << extra;
   return p;
+}
+
+// An episode launcher (sweep --launcher) that fails as told for some seeds and runs the others
+// as given: "crash" dies of SIGABRT, "hang" never returns, "blowup" asks for a 500 m terrain at
+// 2 cm (a 5 GB height map).
+std::string failing_launcher(const fs::path& d, const std::map<int, std::string>& what) {
+  const fs::path p = d / "launcher.sh";
+  std::ofstream f(p);
+  f << "#!/bin/sh\ncase \" $* \" in\n";
+  for (const auto& [seed, how] : what) {
+    f << "  *\" seed=" << seed << " \"*) ";
+    if (how == "crash") f << "kill -ABRT $$ ;;\n";
+    if (how == "hang") f << "exec sleep 100000 ;;\n";
+    if (how == "blowup")
+      f << "exec \"$@\" --set world.terrain.size_m=500 --set world.terrain.spacing_m=0.02 ;;\n";
+  }
+  f << "esac\nexec \"$@\"\n";
+  f.close();
+  fs::permissions(p, fs::perms::owner_all);
+  return " --launcher " + p.string();
 }
 
 std::string slurp(const fs::path& p) {
@@ -180,11 +201,8 @@ TEST(Sweep, KillNineThenResumeLosesAndDoublesNothing) {
 TEST(Sweep, ACrashingOrHangingEpisodeIsRecordedAndTheSweepCompletes) {
   const fs::path d = dir("isolation");
   const fs::path spec = small_spec(d, "timeout_s: 5\n");
-  setenv("ROVERLOOP_TEST_CRASH_SEED", "1", 1);
-  setenv("ROVERLOOP_TEST_HANG_SEED", "2", 1);
-  auto [st, out] = run("sweep " + spec.string() + " --jobs 2 --out " + (d / "o2").string());
-  unsetenv("ROVERLOOP_TEST_CRASH_SEED");
-  unsetenv("ROVERLOOP_TEST_HANG_SEED");
+  auto [st, out] = run("sweep " + spec.string() + " --jobs 2 --out " + (d / "o2").string() +
+                       failing_launcher(d, {{1, "crash"}, {2, "hang"}}));
   ASSERT_EQ(st, 0) << out;
   std::ifstream in(d / "o2" / "episodes.jsonl");
   int crash = 0, hang = 0, n = 0;
@@ -209,10 +227,8 @@ TEST(Sweep, ACrashingOrHangingEpisodeIsRecordedAndTheSweepCompletes) {
 TEST(Sweep, AnEpisodeThatBlowsUpItsMemoryIsRecordedAsOutOfMemory) {
   const fs::path d = dir("memory");
   const fs::path spec = small_spec(d);
-  setenv("ROVERLOOP_TEST_BLOWUP_SEED", "3", 1);
   auto [st, out] = run("sweep " + spec.string() + " --jobs 2 --memory-limit-mb 1024 --out " +
-                       (d / "o").string());
-  unsetenv("ROVERLOOP_TEST_BLOWUP_SEED");
+                       (d / "o").string() + failing_launcher(d, {{3, "blowup"}}));
   ASSERT_EQ(st, 0) << out;
   std::ifstream in(d / "o" / "episodes.jsonl");
   int oom = 0, n = 0;
@@ -234,7 +250,7 @@ TEST(Sweep, AnEpisodeThatBlowsUpItsMemoryIsRecordedAsOutOfMemory) {
 TEST(Sweep, ResumeChecksEveryRecordAgainstTheSweepAsItIsNow) {
   const fs::path d = dir("integrity");
   const fs::path base = d / "base.yaml";
-  fs::copy_file(kPlain, base);
+  std::ofstream(base) << "base: " << kPlain << "\n";  // the open plain, as a file of its own
   auto spec_with = [&](const std::string& name, const std::string& values) {
     const fs::path p = d / (name + ".yaml");
     std::ofstream(p) << "name: " << name << "\nscenarios: [base.yaml]\n"
@@ -261,8 +277,7 @@ TEST(Sweep, ResumeChecksEveryRecordAgainstTheSweepAsItIsNow) {
   std::tie(st, text) = run("sweep " + a.string() + " --resume --out " + out.string());
   EXPECT_EQ(st, 2) << text;
   EXPECT_NE(text.find("base.yaml"), std::string::npos) << text;
-  fs::remove(base);
-  fs::copy_file(kPlain, base);
+  std::ofstream(base) << "base: " << kPlain << "\n";
 
   // a duplicated line: dropped, the summary as before
   const std::string first = good.substr(0, good.find('\n') + 1);
@@ -312,17 +327,16 @@ TEST(Sweep, KillNineOfTheSweepEndsItsRunningEpisodes) {
   const fs::path spec = d / "s.yaml";
   std::ofstream(spec) << "name: orphans\nscenarios: [" << kPlain << "]\n"
                       << "grid:\n  rover.max_speed_mps: [0.1]\nseeds: [5, 6]\n";
-  setenv("ROVERLOOP_TEST_HANG_SEED", "5", 1);
+  const std::string launcher = failing_launcher(d, {{5, "hang"}}).substr(12);
   const pid_t pid = fork();
   if (pid == 0) {
     const std::string o = (d / "out").string(), s = spec.string();
     freopen("/dev/null", "w", stderr);
     freopen("/dev/null", "w", stdout);
     execl(ROVERLOOP_BINARY, ROVERLOOP_BINARY, "sweep", s.c_str(), "--jobs", "2", "--out", o.c_str(),
-          nullptr);
+          "--launcher", launcher.c_str(), nullptr);
     _exit(127);
   }
-  unsetenv("ROVERLOOP_TEST_HANG_SEED");
   std::vector<std::pair<pid_t, char>> kids;
   for (int i = 0; i < 400 && kids.size() < 2; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
