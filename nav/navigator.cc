@@ -110,55 +110,10 @@ const Decision& Navigator::step(const Frame& frame) {
   cur_pyr_.build(frame.gray, p_.lk.max_level);
   d.times.pyramid_us = us_since(t0);
 
-  // track the features and the target from the previous frame
-  TargetState& tg = d.target;
-  from_.assign(features_.begin(), features_.end());
+  const TargetState& tg = d.target;
   const bool track_target = tg.designated && tg.tracked && !tg.reached && have_prev_;
-  if (track_target) from_.push_back(tg.position);
-  if (have_prev_ && !from_.empty()) {
-    lk_.track(prev_pyr_, cur_pyr_, from_, to_, status_, error_);
-    if (p_.lk.max_fb_px > 0) {  // forward-backward: a good track returns to its start
-      lk_.track(cur_pyr_, prev_pyr_, to_, back_, back_status_, back_error_);
-      const float max2 = static_cast<float>(p_.lk.max_fb_px * p_.lk.max_fb_px);
-      for (size_t i = 0; i < features_.size(); ++i) {
-        const cv::Point2f e = back_[i] - from_[i];
-        if (status_[i] == TrackStatus::kOk &&
-            (back_status_[i] != TrackStatus::kOk || e.dot(e) > max2))
-          status_[i] = TrackStatus::kHighError;
-      }
-    }
-    for (size_t i = 0; i < features_.size(); ++i)
-      if (status_[i] == TrackStatus::kOk) {
-        d.flow.push_back({from_[i], to_[i]});
-        d.tracked_from.push_back(from_[i]);
-      }
-    if (track_target) {
-      tg.previous = tg.position;
-      tg.tracked = status_.back() == TrackStatus::kOk;
-      if (tg.tracked) tg.position = to_.back();
-    }
-  }
-  // de-rotation: where each start point would be after the camera's rotation alone
-  if (p_.derotate.enabled && frame.gyro_radps && d.dt_s > 0) {
-    const CameraParams& k = p_.camera;
-    const cv::Vec3d w = *frame.gyro_radps * d.dt_s;
-    const double angle = cv::norm(w);
-    // points seen from the rotated camera: P' = R^T P, R = exp([w]x) (Rodrigues)
-    Eigen::Matrix3d Rt = Eigen::Matrix3d::Identity();
-    if (angle > 0)
-      Rt = Eigen::AngleAxisd(angle, Eigen::Vector3d(w[0], w[1], w[2]) / angle)
-               .toRotationMatrix()
-               .transpose();
-    auto rotate = [&](cv::Point2f& p) {
-      const Eigen::Vector3d x =
-          Rt * Eigen::Vector3d((p.x - k.cx_px) / k.fx_px, (p.y - k.cy_px) / k.fy_px, 1.0);
-      if (x.z() <= 0) return;
-      p.x = static_cast<float>(k.fx_px * x.x() / x.z() + k.cx_px);
-      p.y = static_cast<float>(k.fy_px * x.y() / x.z() + k.cy_px);
-    };
-    for (FlowVector& f : d.flow) rotate(f.from);
-    if (track_target) rotate(tg.previous);
-  }
+  track(track_target);
+  derotate(frame, track_target);
   d.times.track_us = us_since(t0);
 
   foe_.estimate(d.flow, d.foe);
@@ -166,7 +121,84 @@ const Decision& Navigator::step(const Frame& frame) {
   feature_ttc(d.flow, d.foe, d.dt_s, p_.ttc, d.flow_ttc);
   d.times.ttc_us = us_since(t0);
 
-  // entities: k-means on the tracked positions (on the first frame, nothing is tracked yet)
+  cluster_and_time(frame);
+  d.times.cluster_us = us_since(t0);
+
+  arbitrate(frame);
+  d.times.decide_us = us_since(t0);
+
+  // keep the tracked features; top up with new corners when too few remain
+  features_.clear();
+  for (const FlowVector& f : d.flow) features_.push_back(f.to);
+  redetect(frame.gray);
+  d.corners.assign(features_.begin(), features_.end());
+  d.times.detect_us = us_since(t0);
+
+  std::swap(prev_pyr_, cur_pyr_);
+  have_prev_ = true;
+  prev_t_ = frame.t_s;
+  d.times.total_us = std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+  return d;
+}
+
+void Navigator::track(bool track_target) {
+  Decision& d = d_;
+  TargetState& tg = d.target;
+  from_.assign(features_.begin(), features_.end());
+  if (track_target) from_.push_back(tg.position);
+  if (!have_prev_ || from_.empty()) return;
+  lk_.track(prev_pyr_, cur_pyr_, from_, to_, status_, error_);
+  if (p_.lk.max_fb_px > 0) {  // forward-backward: a good track returns to its start
+    lk_.track(cur_pyr_, prev_pyr_, to_, back_, back_status_, back_error_);
+    const float max2 = static_cast<float>(p_.lk.max_fb_px * p_.lk.max_fb_px);
+    for (size_t i = 0; i < features_.size(); ++i) {
+      const cv::Point2f e = back_[i] - from_[i];
+      if (status_[i] == TrackStatus::kOk &&
+          (back_status_[i] != TrackStatus::kOk || e.dot(e) > max2))
+        status_[i] = TrackStatus::kHighError;
+    }
+  }
+  for (size_t i = 0; i < features_.size(); ++i)
+    if (status_[i] == TrackStatus::kOk) {
+      d.flow.push_back({from_[i], to_[i]});
+      d.tracked_from.push_back(from_[i]);
+    }
+  if (track_target) {
+    tg.previous = tg.position;
+    tg.tracked = status_.back() == TrackStatus::kOk;
+    if (tg.tracked) tg.position = to_.back();
+  }
+}
+
+// Where each start point would be after the camera's rotation alone.
+void Navigator::derotate(const Frame& frame, bool track_target) {
+  Decision& d = d_;
+  if (!p_.derotate.enabled || !frame.gyro_radps || d.dt_s <= 0) return;
+  const CameraParams& k = p_.camera;
+  const cv::Vec3d w = *frame.gyro_radps * d.dt_s;
+  const double angle = cv::norm(w);
+  // points seen from the rotated camera: P' = R^T P, R = exp([w]x) (Rodrigues)
+  Eigen::Matrix3d Rt = Eigen::Matrix3d::Identity();
+  if (angle > 0)
+    Rt = Eigen::AngleAxisd(angle, Eigen::Vector3d(w[0], w[1], w[2]) / angle)
+             .toRotationMatrix()
+             .transpose();
+  auto rotate = [&](cv::Point2f& p) {
+    const Eigen::Vector3d x =
+        Rt * Eigen::Vector3d((p.x - k.cx_px) / k.fx_px, (p.y - k.cy_px) / k.fy_px, 1.0);
+    if (x.z() <= 0) return;
+    p.x = static_cast<float>(k.fx_px * x.x() / x.z() + k.cx_px);
+    p.y = static_cast<float>(k.fy_px * x.y() / x.z() + k.cy_px);
+  };
+  for (FlowVector& f : d.flow) rotate(f.from);
+  if (track_target) rotate(d.target.previous);
+}
+
+// Entities: k-means on the tracked positions (on the first frame nothing is tracked yet), each
+// cluster's TTC and its features left and right of the FOE.
+void Navigator::cluster_and_time(const Frame& frame) {
+  Decision& d = d_;
+  const int width = frame.gray.cols;
   positions_.clear();
   for (const FlowVector& f : d.flow) positions_.push_back(f.to);
   clusterer_.cluster(positions_, rng_, cl_);
@@ -185,8 +217,8 @@ const Decision& Navigator::step(const Frame& frame) {
   cluster_ttc(*cluster_input, cl_.labels, static_cast<int>(cl_.centroids.size()), p_.ttc, cttc_,
               ttc_scratch_);
   const bool foe_ref = p_.avoid.side_from_foe && d.foe.ok && d.foe.foe.x >= 0 &&
-                       d.foe.foe.x < static_cast<float>(size.width);
-  const double ref_x = foe_ref ? d.foe.foe.x : 0.5 * (size.width - 1);
+                       d.foe.foe.x < static_cast<float>(width);
+  const double ref_x = foe_ref ? d.foe.foe.x : 0.5 * (width - 1);
   views_.assign(cl_.centroids.size(), ClusterView{});
   for (size_t c = 0; c < cl_.centroids.size(); ++c) {
     views_[c].centroid = cl_.centroids[c];
@@ -198,9 +230,13 @@ const Decision& Navigator::step(const Frame& frame) {
     ClusterView& v = views_[cl_.labels[i]];
     (positions_[i].x < ref_x ? v.left : v.right)++;
   }
-  d.times.cluster_us = us_since(t0);
+}
 
-  // behaviours and the arbiter: avoidance first, then tracking, then cruise
+// The behaviours and the arbiter: avoidance first, then tracking, then heading hold or cruise.
+void Navigator::arbitrate(const Frame& frame) {
+  Decision& d = d_;
+  TargetState& tg = d.target;
+  const cv::Size size = frame.gray.size();
   avoid_.update(views_, size.height, d.avoid);
   if (pending_target_) {
     tg = TargetState{};
@@ -251,20 +287,6 @@ const Decision& Navigator::step(const Frame& frame) {
   for (size_t c = 0; c < views_.size(); ++c)
     d.clusters[c] = {views_[c].centroid, views_[c].members, views_[c].left,
                      views_[c].right,    views_[c].ttc,     static_cast<int>(c) == d.avoid.trigger};
-  d.times.decide_us = us_since(t0);
-
-  // keep the tracked features; top up with new corners when too few remain
-  features_.clear();
-  for (const FlowVector& f : d.flow) features_.push_back(f.to);
-  redetect(frame.gray);
-  d.corners.assign(features_.begin(), features_.end());
-  d.times.detect_us = us_since(t0);
-
-  std::swap(prev_pyr_, cur_pyr_);
-  have_prev_ = true;
-  prev_t_ = frame.t_s;
-  d.times.total_us = std::chrono::duration<double, std::micro>(Clock::now() - start).count();
-  return d;
 }
 
 void Navigator::redetect(const cv::Mat& gray) {

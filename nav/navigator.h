@@ -153,6 +153,11 @@ class Navigator {
   const NavParams& params() const { return p_; }
 
  private:
+  // The stages of step(), in order; each fills its part of d_.
+  void track(bool track_target);                         // LK from the previous frame (+ target)
+  void derotate(const Frame& frame, bool track_target);  // the gyro's rotation taken out
+  void cluster_and_time(const Frame& frame);             // k-means, ground places, cluster TTCs
+  void arbitrate(const Frame& frame);  // behaviours: avoid > track > heading > cruise
   void redetect(const cv::Mat& gray);
 
   NavParams p_;

@@ -54,13 +54,9 @@ void mark_score(const nav::Decision& d, const sim::FrameScore& f, const sim::Sco
                 f.trigger_true ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
 }
 
-// `out_dir` is set once the output folder exists (so that an error after it marks it failed).
-int run_run(const RunOptions& o, std::string& out_dir) {
-  const sim::Scenario sc = load_scenario(o.scenario, o.set, true);
-  if (o.dump_config) {
-    std::cout << sim::dump_scenario(sc);
-    return 0;
-  }
+// The episode's output folder, created and cleared of an earlier run's files (summary.json
+// first: no summary, no claim that the folder is complete).
+std::string prepare_output(const RunOptions& o, const sim::Scenario& sc) {
   const std::string out =
       o.out.empty() ? "runs/" + (sc.name.empty() ? fs::path(o.scenario).stem().string() : sc.name) +
                           "-" + std::to_string(sc.seed)
@@ -68,99 +64,85 @@ int run_run(const RunOptions& o, std::string& out_dir) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw InputError(out + ": cannot create the output folder (" + ec.message() + ")");
-  const fs::path dir(out);
-  out_dir = out;
-  // an earlier run's files would pass for this one's (summary.json first: no summary, no
-  // claim that the folder is complete)
   const int removed =
-      remove_earlier_outputs(dir, {"summary.json", "trajectory.csv", "perception.jsonl", "map.png",
+      remove_earlier_outputs(out, {"summary.json", "trajectory.csv", "perception.jsonl", "map.png",
                                    "overlay.mp4", "overlay.avi"});
   if (removed && !o.quiet)
     std::fprintf(stderr, "run: removed %d file(s) of an earlier run from %s\n", removed,
                  out.c_str());
-  install_stop_handlers();  // SIGINT, SIGTERM: the episode ends after the frame under way
-  OutputFile perception((dir / "perception.jsonl").string());
+  return out;
+}
 
-  std::unique_ptr<VideoWriter> video;
-  if (!o.no_video)
-    video = std::make_unique<VideoWriter>((dir / "overlay.mp4").string(), sc.camera.fps);
-  std::unique_ptr<MapView> map, big_map;  // the video's and map.png's (built on the first frame)
-  std::vector<sim::TrajectoryRow> path;
-  cv::Mat overlay, map_img, side;
-  const bool tty = isatty(fileno(stderr));
-  double next_report = 0;
+// What the run writes while the episode goes: perception.jsonl, the overlay video, the path
+// for map.png, the scorecard. An observer: read-only, it sees each frame after the navigator.
+class EpisodeFiles {
+ public:
+  EpisodeFiles(const RunOptions& o, const sim::Scenario& sc, const fs::path& dir)
+      : sc_(sc), perception_((dir / "perception.jsonl").string()) {
+    if (!o.no_video)
+      video_ = std::make_unique<VideoWriter>((dir / "overlay.mp4").string(), sc.camera.fps);
+    if (o.score) score_ = std::make_unique<sim::Scorecard>(sc);
+  }
 
-  // observers: read-only, they see each frame after the navigator decided
-  std::unique_ptr<sim::Scorecard> score;
-  if (o.score) score = std::make_unique<sim::Scorecard>(sc);
-  auto observer = [&](const sim::FrameView& v) {
-    const sim::FrameScore* fs = score ? &score->add(v) : nullptr;
+  // One frame; false when a stop signal asks the episode to end.
+  bool observe(const sim::FrameView& v) {
+    const sim::FrameScore* fs = score_ ? &score_->add(v) : nullptr;
     nlohmann::json pj = perception_json(v.decision);
     if (fs) pj["score"] = frame_score_json(*fs);
-    perception << pj.dump() << '\n';
-    path.push_back(v.row);
-    if (!big_map) {
-      big_map = std::make_unique<MapView>(v.world, sc, 900);
-      if (video) map = std::make_unique<MapView>(v.world, sc, 2 * sc.camera.height_px);
+    perception_ << pj.dump() << '\n';
+    path_.push_back(v.row);
+    if (!big_map_) {
+      big_map_ = std::make_unique<MapView>(v.world, sc_, 900);
+      if (video_) map_ = std::make_unique<MapView>(v.world, sc_, 2 * sc_.camera.height_px);
     }
-    if (video) {
-      nav::draw_overlay(v.image.gray, v.decision, overlay);
-      if (fs) mark_score(v.decision, *fs, score->params(), v.image.gray.cols, overlay);
-      map_img = map->draw(path, v.world.rover().X_WB);
-      cv::hconcat(overlay, map_img, side);
+    if (video_) {
+      nav::draw_overlay(v.image.gray, v.decision, overlay_);
+      if (fs) mark_score(v.decision, *fs, score_->params(), v.image.gray.cols, overlay_);
+      map_img_ = map_->draw(path_, v.world.rover().X_WB);
+      cv::hconcat(overlay_, map_img_, side_);
       char text[96];
       std::snprintf(text, sizeof text, "t %.1f s  %s", v.row.t_s, nav::to_string(v.row.behaviour));
-      cv::putText(side, text, {overlay.cols + 6, side.rows - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+      cv::putText(side_, text, {overlay_.cols + 6, side_.rows - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
                   cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-      video->write(side);
+      video_->write(side_);
     }
     return stop_signal() == 0;
-  };
-  auto progress = [&](double t) {
-    if (o.quiet || t < next_report) return;
-    next_report = t + 5.0;
-    const sim::TrajectoryRow& r = path.back();
-    std::fprintf(stderr,
-                 tty ? "\rrun: t %6.1f / %.0f s  x %6.2f y %6.2f  %-8s"
-                     : "run: t %.1f / %.0f s  x %.2f y %.2f  %s\n",
-                 t, sc.limits.max_time_s, r.x_m, r.y_m, nav::to_string(r.behaviour));
-  };
-  sim::EpisodeResult res;
-  try {
-    res = sim::run_episode(
-        sc, observer, progress,
-        o.score ? sim::Renderer::Outputs::kGroundTruth : sim::Renderer::Outputs::kColour);
-  } catch (const std::invalid_argument& e) {  // bad parameters found while building the world
-    throw InputError(o.scenario + ": " + e.what());
-  } catch (const std::runtime_error& e) {  // no OSMesa, unreadable asset
-    throw InputError(o.scenario + ": " + e.what());
   }
-  if (tty && !o.quiet) std::fprintf(stderr, "\n");
-  if (video) video->close();
 
-  // a signal that came with the episode's last frame changes nothing: it ended anyway
-  const int stopped_by =
-      res.cause.rfind("the observer ended", 0) == 0 ? stop_signal() : 0;  // (sim/episode.cc)
-  if (stopped_by) {
-    res.outcome = "interrupted";
-    res.cause = std::string("interrupted by ") + signal_name(stopped_by) +
-                " at t = " + std::to_string(res.end_time_s) + " s";
-  }
-  nlohmann::json summary = summary_json(res, sc, o.scenario);
-  summary["status"] = stopped_by ? kStatusInterrupted : kStatusComplete;
-  if (stopped_by) summary["interrupted_by"] = signal_name(stopped_by);
-  if (score) summary["score"] = score_json(score->summary(res.metrics.distance_m));
-  perception.commit();
-  write_trajectory_csv((dir / "trajectory.csv").string(), res.trajectory);
-  if (big_map && !path.empty()) {
-    const Eigen::Isometry3d last =
-        Eigen::Translation3d(path.back().x_m, path.back().y_m, path.back().z_m) *
-        Eigen::AngleAxisd(path.back().yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ());
-    write_image((dir / "map.png").string(), big_map->draw(path, last), {}, Sync::kDurable);
-  }
-  // last: a summary.json is there only when everything else of the episode is
-  write_json((dir / "summary.json").string(), summary);
+  const sim::TrajectoryRow* last_row() const { return path_.empty() ? nullptr : &path_.back(); }
+  bool has_video() const { return video_ != nullptr; }
+  const sim::Scorecard* score() const { return score_.get(); }
 
+  void close_video() {
+    if (video_) video_->close();
+  }
+
+  // perception.jsonl committed, trajectory.csv and map.png written (summary.json is the caller's,
+  // last of all).
+  void finish(const sim::EpisodeResult& res, const fs::path& dir) {
+    perception_.commit();
+    write_trajectory_csv((dir / "trajectory.csv").string(), res.trajectory);
+    if (big_map_ && !path_.empty()) {
+      const sim::TrajectoryRow& r = path_.back();
+      const Eigen::Isometry3d last =
+          Eigen::Translation3d(r.x_m, r.y_m, r.z_m) *
+          Eigen::AngleAxisd(r.yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ());
+      write_image((dir / "map.png").string(), big_map_->draw(path_, last), {}, Sync::kDurable);
+    }
+  }
+
+ private:
+  const sim::Scenario& sc_;
+  OutputFile perception_;
+  std::unique_ptr<VideoWriter> video_;
+  std::unique_ptr<MapView> map_, big_map_;  // the video's and map.png's (built on frame one)
+  std::unique_ptr<sim::Scorecard> score_;
+  std::vector<sim::TrajectoryRow> path_;
+  cv::Mat overlay_, map_img_, side_;
+};
+
+void print_result(const sim::EpisodeResult& res, const sim::Scenario& sc,
+                  const nlohmann::json& summary, const std::string& out, bool video) {
   const sim::Metrics& m = res.metrics;
   std::printf("scenario: %s (seed %d)   GL: %s\n", sc.name.c_str(), sc.seed, res.gl_info.c_str());
   std::printf("outcome: %s — %s (t = %.1f s)\n", res.outcome.c_str(), res.cause.c_str(),
@@ -174,9 +156,64 @@ int run_run(const RunOptions& o, std::string& out_dir) {
   std::printf(
       "wall %.2f s (physics %.2f, render %.2f, navigator %.2f = %.2f ms/frame)   %.1fx real time\n",
       t.wall_s, t.physics_s, t.render_s, t.nav_s, t.nav_ms_per_frame, t.realtime_factor);
-  if (score) print_score(summary["score"]);
+  if (summary.contains("score")) print_score(summary["score"]);
   std::printf("wrote %s/ (summary.json trajectory.csv perception.jsonl map.png%s)\n", out.c_str(),
               video ? " overlay.mp4" : "");
+}
+
+// `out_dir` is set once the output folder exists (so that an error after it marks it failed).
+int run_run(const RunOptions& o, std::string& out_dir) {
+  const sim::Scenario sc = load_scenario(o.scenario, o.set, true);
+  if (o.dump_config) {
+    std::cout << sim::dump_scenario(sc);
+    return 0;
+  }
+  const std::string out = prepare_output(o, sc);
+  const fs::path dir(out);
+  out_dir = out;
+  install_stop_handlers();  // SIGINT, SIGTERM: the episode ends after the frame under way
+  EpisodeFiles files(o, sc, dir);
+  const bool tty = isatty(fileno(stderr));
+  double next_report = 0;
+  auto progress = [&](double t) {
+    const sim::TrajectoryRow* r = files.last_row();
+    if (o.quiet || t < next_report || !r) return;
+    next_report = t + 5.0;
+    std::fprintf(stderr,
+                 tty ? "\rrun: t %6.1f / %.0f s  x %6.2f y %6.2f  %-8s"
+                     : "run: t %.1f / %.0f s  x %.2f y %.2f  %s\n",
+                 t, sc.limits.max_time_s, r->x_m, r->y_m, nav::to_string(r->behaviour));
+  };
+  sim::EpisodeResult res;
+  try {
+    res = sim::run_episode(
+        sc, [&](const sim::FrameView& v) { return files.observe(v); }, progress,
+        o.score ? sim::Renderer::Outputs::kGroundTruth : sim::Renderer::Outputs::kColour);
+  } catch (const std::invalid_argument& e) {  // bad parameters found while building the world
+    throw InputError(o.scenario + ": " + e.what());
+  } catch (const std::runtime_error& e) {  // no OSMesa, unreadable asset
+    throw InputError(o.scenario + ": " + e.what());
+  }
+  if (tty && !o.quiet) std::fprintf(stderr, "\n");
+  files.close_video();
+
+  // a signal that came with the episode's last frame changes nothing: it ended anyway
+  const int stopped_by =
+      res.cause.rfind("the observer ended", 0) == 0 ? stop_signal() : 0;  // (sim/episode.cc)
+  if (stopped_by) {
+    res.outcome = "interrupted";
+    res.cause = std::string("interrupted by ") + signal_name(stopped_by) +
+                " at t = " + std::to_string(res.end_time_s) + " s";
+  }
+  nlohmann::json summary = summary_json(res, sc, o.scenario);
+  summary["status"] = stopped_by ? kStatusInterrupted : kStatusComplete;
+  if (stopped_by) summary["interrupted_by"] = signal_name(stopped_by);
+  if (files.score()) summary["score"] = score_json(files.score()->summary(res.metrics.distance_m));
+  files.finish(res, dir);
+  // last: a summary.json is there only when everything else of the episode is
+  write_json((dir / "summary.json").string(), summary);
+
+  print_result(res, sc, summary, out, files.has_video());
   if (stopped_by) {
     std::printf("interrupted by %s: the files hold the episode up to t = %.1f s\n",
                 signal_name(stopped_by), res.end_time_s);
