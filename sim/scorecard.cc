@@ -187,13 +187,32 @@ void Scorecard::judge_hazards(const FrameView& v) {
 
 const FrameScore& Scorecard::add(const FrameView& v) {
   const nav::Decision& d = v.decision;
-  FrameScore& f = frame_;
-  f = FrameScore{};
+  frame_ = FrameScore{};
   CV_Assert(!v.image.depth_m.empty() && !v.image.instances.empty());
   if (rays_.empty()) rays_ = v.K.rays();
   judge_hazards(v);
+  judge_triggers(d);
+  if (have_prev_ && !d.flow.empty()) {
+    const FlowTruth truth = flow_truth(v.K, rays_, prev_, prev_X_WC_, v.image, v.X_WC);
+    const cv::Mat skyline = near_sky(prev_.instances, p_.horizon_px);
+    judge_tracks(d, truth, skyline);
+    // the FOE of the translation
+    const std::optional<Eigen::Vector2d> foe = foe_truth(v.K, prev_X_WC_, v.X_WC);
+    if (d.foe.ok && foe) {
+      frame_.foe_error_px = foe_error_px(d.foe.foe, *foe);
+      foe_errors_.push_back(*frame_.foe_error_px);
+    }
+    judge_cluster_ttc(v);
+    if (p_.camera_reference) judge_camera(v, truth, skyline);
+  }
+  camera_skyline_ += frame_.reference_skyline;
+  remember(v);
+  return frame_;
+}
 
-  // the triggers
+// An alarm is the start of an avoidance manoeuvre; it is false with no hazard in reach.
+void Scorecard::judge_triggers(const nav::Decision& d) {
+  FrameScore& f = frame_;
   f.trigger = d.avoid.trigger >= 0;
   f.trigger_true = f.trigger && f.hazard_in_reach != 0;
   const bool avoiding = d.behaviour == nav::Behaviour::kAvoid;
@@ -203,103 +222,101 @@ const FrameScore& Scorecard::add(const FrameView& v) {
   false_triggers_ += f.trigger && !f.trigger_true;
   alarms_ += f.alarm;
   false_alarms_ += f.alarm && f.hazard_in_reach == 0;
+}
 
-  if (have_prev_ && !d.flow.empty()) {
-    const FlowTruth truth = flow_truth(v.K, rays_, prev_, prev_X_WC_, v.image, v.X_WC);
-    // tracking
-    std::vector<cv::Point2f> from, to;
-    const bool raw = d.tracked_from.size() == d.flow.size();
-    for (size_t i = 0; i < d.flow.size(); ++i) {
-      from.push_back(raw ? d.tracked_from[i] : d.flow[i].from);
-      to.push_back(d.flow[i].to);
+// Each tracked vector against the true flow at its start (before de-rotation).
+void Scorecard::judge_tracks(const nav::Decision& d, const FlowTruth& truth,
+                             const cv::Mat& skyline) {
+  FrameScore& f = frame_;
+  std::vector<cv::Point2f> from, to;
+  const bool raw = d.tracked_from.size() == d.flow.size();
+  for (size_t i = 0; i < d.flow.size(); ++i) {
+    from.push_back(raw ? d.tracked_from[i] : d.flow[i].from);
+    to.push_back(d.flow[i].to);
+  }
+  flow_errors(from, to, truth, p_.border_px, f.errors, skyline);
+  std::vector<float> scored;
+  std::vector<cv::Point2f> fresh = prev_fresh_;
+  auto less = [](cv::Point2f a, cv::Point2f b) { return a.x < b.x || (a.x == b.x && a.y < b.y); };
+  std::sort(fresh.begin(), fresh.end(), less);
+  for (size_t i = 0; i < f.errors.size(); ++i) {
+    const float e = f.errors[i];
+    if (std::isnan(e)) continue;
+    if (std::isinf(e)) {
+      ++f.skyline;
+      continue;
     }
-    const cv::Mat skyline = near_sky(prev_.instances, p_.horizon_px);
-    flow_errors(from, to, truth, p_.border_px, f.errors, skyline);
-    std::vector<float> scored;
-    std::vector<cv::Point2f> fresh = prev_fresh_;
-    auto less = [](cv::Point2f a, cv::Point2f b) { return a.x < b.x || (a.x == b.x && a.y < b.y); };
-    std::sort(fresh.begin(), fresh.end(), less);
-    for (size_t i = 0; i < f.errors.size(); ++i) {
-      const float e = f.errors[i];
-      if (std::isnan(e)) continue;
-      if (std::isinf(e)) {
-        ++f.skyline;
-        continue;
-      }
-      scored.push_back(e);
-      flow_.add(from[i].y, e);
-      const bool wrong = e > p_.wrong_px;
-      f.wrong += wrong;
-      if (std::binary_search(fresh.begin(), fresh.end(), from[i], less)) {
-        ++f.fresh;
-        f.fresh_wrong += wrong;
-      }
-    }
-    f.scored = static_cast<int>(scored.size());
-    f.median_error_px = quantile(scored, 0.5);
-    fresh_ += f.fresh;
-    skyline_ += f.skyline;
-    fresh_wrong_ += f.fresh_wrong;
-
-    // the FOE of the translation
-    const std::optional<Eigen::Vector2d> foe = foe_truth(v.K, prev_X_WC_, v.X_WC);
-    if (d.foe.ok && foe) {
-      f.foe_error_px = foe_error_px(d.foe.foe, *foe);
-      foe_errors_.push_back(*f.foe_error_px);
-    }
-
-    // each cluster's TTC against the truth under its members
-    const double dt = d.dt_s > 0 ? d.dt_s : v.row.t_s - prev_t_;
-    f.cluster_ttc_error.assign(d.clusters.size(), kNaN);
-    f.true_ttc_s.clear();
-    f.instance.clear();
-    if (dt > 0) {
-      const cv::Mat ttc = ttc_truth(rays_, v.image, prev_X_WC_, v.X_WC, dt);
-      f.true_ttc_s.assign(d.flow.size(), kNaN);
-      f.instance.assign(d.flow.size(), -1);
-      for (size_t i = 0; i < d.flow.size(); ++i) {
-        const int x = static_cast<int>(std::lround(d.flow[i].to.x)),
-                  y = static_cast<int>(std::lround(d.flow[i].to.y));
-        if (x < 0 || y < 0 || x >= ttc.cols || y >= ttc.rows) continue;
-        f.true_ttc_s[i] = ttc.at<float>(y, x);
-        f.instance[i] = v.image.instances.at<uint16_t>(y, x);
-      }
-      std::vector<cv::Point2f> members;
-      for (size_t c = 0; c < d.clusters.size(); ++c) {
-        if (!d.clusters[c].ttc.ok) continue;
-        members.clear();
-        for (size_t i = 0; i < d.flow.size() && i < d.flow_cluster.size(); ++i)
-          if (d.flow_cluster[i] == static_cast<int>(c)) members.push_back(d.flow[i].to);
-        f.cluster_ttc_error[c] = cluster_ttc_error(d.clusters[c].ttc.value_s, members, ttc);
-        if (!std::isnan(f.cluster_ttc_error[c])) ttc_errors_.push_back(f.cluster_ttc_error[c]);
-      }
-    }
-
-    // the camera judged apart: stock OpenCV LK with fresh corners on the same two frames
-    if (p_.camera_reference) {
-      cv::goodFeaturesToTrack(prev_.gray, ref_from_, p_.reference_corners, 0.01, 5);
-      if (!ref_from_.empty()) {
-        std::vector<uint8_t> status;
-        std::vector<float> err;
-        cv::calcOpticalFlowPyrLK(prev_.gray, v.image.gray, ref_from_, ref_to_, status, err,
-                                 cv::Size(21, 21), 3);
-        flow_errors(ref_from_, ref_to_, truth, p_.border_px, ref_errors_, skyline);
-        for (size_t i = 0; i < ref_errors_.size(); ++i) {
-          if (!status[i] || std::isnan(ref_errors_[i])) continue;
-          if (std::isinf(ref_errors_[i])) {
-            ++f.reference_skyline;
-            continue;
-          }
-          camera_.add(ref_from_[i].y, ref_errors_[i]);
-          ++f.reference_scored;
-          f.reference_wrong += ref_errors_[i] > p_.wrong_px;
-        }
-      }
+    scored.push_back(e);
+    flow_.add(from[i].y, e);
+    const bool wrong = e > p_.wrong_px;
+    f.wrong += wrong;
+    if (std::binary_search(fresh.begin(), fresh.end(), from[i], less)) {
+      ++f.fresh;
+      f.fresh_wrong += wrong;
     }
   }
+  f.scored = static_cast<int>(scored.size());
+  f.median_error_px = quantile(scored, 0.5);
+  fresh_ += f.fresh;
+  skyline_ += f.skyline;
+  fresh_wrong_ += f.fresh_wrong;
+}
 
-  camera_skyline_ += f.reference_skyline;
-  // this frame is the next one's previous
+// Each cluster's TTC against the truth under its members, and each vector's true TTC and rock.
+void Scorecard::judge_cluster_ttc(const FrameView& v) {
+  const nav::Decision& d = v.decision;
+  FrameScore& f = frame_;
+  const double dt = d.dt_s > 0 ? d.dt_s : v.row.t_s - prev_t_;
+  f.cluster_ttc_error.assign(d.clusters.size(), kNaN);
+  f.true_ttc_s.clear();
+  f.instance.clear();
+  if (dt <= 0) return;
+  const cv::Mat ttc = ttc_truth(rays_, v.image, prev_X_WC_, v.X_WC, dt);
+  f.true_ttc_s.assign(d.flow.size(), kNaN);
+  f.instance.assign(d.flow.size(), -1);
+  for (size_t i = 0; i < d.flow.size(); ++i) {
+    const int x = static_cast<int>(std::lround(d.flow[i].to.x)),
+              y = static_cast<int>(std::lround(d.flow[i].to.y));
+    if (x < 0 || y < 0 || x >= ttc.cols || y >= ttc.rows) continue;
+    f.true_ttc_s[i] = ttc.at<float>(y, x);
+    f.instance[i] = v.image.instances.at<uint16_t>(y, x);
+  }
+  std::vector<cv::Point2f> members;
+  for (size_t c = 0; c < d.clusters.size(); ++c) {
+    if (!d.clusters[c].ttc.ok) continue;
+    members.clear();
+    for (size_t i = 0; i < d.flow.size() && i < d.flow_cluster.size(); ++i)
+      if (d.flow_cluster[i] == static_cast<int>(c)) members.push_back(d.flow[i].to);
+    f.cluster_ttc_error[c] = cluster_ttc_error(d.clusters[c].ttc.value_s, members, ttc);
+    if (!std::isnan(f.cluster_ttc_error[c])) ttc_errors_.push_back(f.cluster_ttc_error[c]);
+  }
+}
+
+// The camera judged apart: stock OpenCV LK with fresh corners on the same two frames.
+void Scorecard::judge_camera(const FrameView& v, const FlowTruth& truth, const cv::Mat& skyline) {
+  FrameScore& f = frame_;
+  cv::goodFeaturesToTrack(prev_.gray, ref_from_, p_.reference_corners, 0.01, 5);
+  if (ref_from_.empty()) return;
+  std::vector<uint8_t> status;
+  std::vector<float> err;
+  cv::calcOpticalFlowPyrLK(prev_.gray, v.image.gray, ref_from_, ref_to_, status, err,
+                           cv::Size(21, 21), 3);
+  flow_errors(ref_from_, ref_to_, truth, p_.border_px, ref_errors_, skyline);
+  for (size_t i = 0; i < ref_errors_.size(); ++i) {
+    if (!status[i] || std::isnan(ref_errors_[i])) continue;
+    if (std::isinf(ref_errors_[i])) {
+      ++f.reference_skyline;
+      continue;
+    }
+    camera_.add(ref_from_[i].y, ref_errors_[i]);
+    ++f.reference_scored;
+    f.reference_wrong += ref_errors_[i] > p_.wrong_px;
+  }
+}
+
+// This frame is the next one's previous.
+void Scorecard::remember(const FrameView& v) {
+  const nav::Decision& d = v.decision;
   v.image.gray.copyTo(prev_.gray);
   v.image.depth_m.copyTo(prev_.depth_m);
   v.image.instances.copyTo(prev_.instances);
@@ -310,7 +327,6 @@ const FrameScore& Scorecard::add(const FrameView& v) {
       d.corners.end() - static_cast<std::ptrdiff_t>(std::min(n_new, d.corners.size())),
       d.corners.end());
   have_prev_ = true;
-  return f;
 }
 
 ScoreSummary Scorecard::summary(double distance_m) const {

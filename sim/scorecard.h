@@ -131,7 +131,13 @@ class Scorecard {
   const ScoreParams& params() const { return p_; }
 
  private:
+  // The parts of add(), in order; each fills its part of frame_.
   void judge_hazards(const FrameView& v);
+  void judge_triggers(const nav::Decision& d);
+  void judge_tracks(const nav::Decision& d, const FlowTruth& truth, const cv::Mat& skyline);
+  void judge_cluster_ttc(const FrameView& v);
+  void judge_camera(const FrameView& v, const FlowTruth& truth, const cv::Mat& skyline);
+  void remember(const FrameView& v);
   ScoreParams p_;
   RoverParams rover_;
   double hazard_m_, reach_m_, half_fov_;
