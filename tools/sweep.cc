@@ -134,6 +134,114 @@ int seed_value(const YAML::Node& n, const std::string& file) {
 
 namespace {
 
+// The scenario files (relative to the sweep file's folder) and the seeds.
+void read_scenarios_and_seeds(const YAML::Node& root, const std::string& path, SweepSpec& spec,
+                              std::vector<std::string>& scenarios) {
+  if (!root["scenarios"] || !root["scenarios"].IsSequence() || root["scenarios"].size() == 0)
+    throw InputError(path + ": 'scenarios' must list one or more scenario files");
+  for (const YAML::Node& s : root["scenarios"]) {
+    if (!s.IsScalar())
+      throw InputError(sim::where(path, s) + ": scenarios: each item is a scenario file name");
+    fs::path p = s.Scalar();
+    if (p.is_relative()) p = fs::path(path).parent_path() / p;
+    scenarios.push_back(p.lexically_normal().string());
+  }
+  if (!root["seeds"]) throw InputError(path + ": 'seeds' is required, e.g. seeds: 0..99");
+  if (root["seeds"].IsSequence()) {
+    for (const YAML::Node& s : root["seeds"]) spec.seeds.push_back(seed_value(s, path));
+    if (spec.seeds.empty()) throw InputError(sim::where(path, root["seeds"]) + ": no seeds");
+    const std::set<int> distinct(spec.seeds.begin(), spec.seeds.end());
+    if (distinct.size() != spec.seeds.size())
+      throw InputError(sim::where(path, root["seeds"]) +
+                       ": a seed appears twice in the list; give each once");
+  } else {
+    spec.seeds = parse_seeds(root["seeds"].Scalar(), sim::where(path, root["seeds"]));
+  }
+}
+
+// The combinations: grid axes (product) then zip groups (paired values, product with the rest).
+std::vector<Overrides> read_combinations(const YAML::Node& root, const std::string& path,
+                                         SweepSpec& spec) {
+  std::vector<Overrides> combos{{}};
+  const YAML::Node grid = root["grid"];
+  if (grid && !grid.IsMap())
+    throw InputError(sim::where(path, grid) + ": grid maps paths to lists");
+  if (grid)
+    for (const auto& kv : grid) {
+      const std::string p = kv.first.Scalar();
+      std::vector<Overrides> axis;
+      for (const std::string& v : axis_values(kv.second, path, p)) axis.push_back({{p, v}});
+      spec.axes.push_back(p);
+      check_grid_size(combos.size(), axis.size(), kv.second, path);
+      extend_product(combos, axis);
+    }
+  if (root["zip"] && !root["zip"].IsSequence())
+    throw InputError(sim::where(path, root["zip"]) +
+                     ": zip is a list of groups, each mapping paths to lists of one length");
+  if (root["zip"])
+    for (const YAML::Node& group : root["zip"]) {
+      if (!group.IsMap())
+        throw InputError(sim::where(path, group) + ": each zip group maps paths to lists");
+      size_t len = 0;
+      std::vector<std::pair<std::string, std::vector<std::string>>> cols;
+      for (const auto& kv : group) {
+        cols.push_back({kv.first.Scalar(), axis_values(kv.second, path, kv.first.Scalar())});
+        if (len && cols.back().second.size() != len)
+          throw InputError(sim::where(path, kv.second) + ": zipped lists must have one length");
+        len = cols.back().second.size();
+        spec.axes.push_back(kv.first.Scalar());
+      }
+      std::vector<Overrides> axis(len);
+      for (size_t i = 0; i < len; ++i)
+        for (const auto& [p, vals] : cols) axis[i].push_back({p, vals[i]});
+      check_grid_size(combos.size(), axis.size(), group, path);
+      if (!axis.empty()) extend_product(combos, axis);
+    }
+  if (spec.axes.empty())
+    throw InputError(path + ": the grid is empty: give grid: {path.to.field: [v1, v2]} (or zip)");
+
+  return combos;
+}
+
+// Counted before anything is built: configurations x scenarios x seeds.
+void check_sweep_size(size_t combos, size_t scenarios, size_t seeds, const std::string& path) {
+  const double episodes =
+      static_cast<double>(combos) * static_cast<double>(scenarios) * static_cast<double>(seeds);
+  if (static_cast<double>(combos) * static_cast<double>(scenarios) >
+          SweepSpec::kMaxConfigurations ||
+      episodes > SweepSpec::kMaxEpisodes) {
+    std::ostringstream os;
+    os << path << ": " << combos * scenarios << " configurations x " << seeds
+       << " seeds = " << episodes << " episodes; a sweep has at most "
+       << SweepSpec::kMaxConfigurations << " configurations and " << SweepSpec::kMaxEpisodes
+       << " episodes: split it into several sweep files, or use fewer values or seeds";
+    throw InputError(os.str());
+  }
+}
+
+// Every configuration must load: unknown paths and bad values are found now.
+void resolve_configurations(const std::vector<std::string>& scenarios,
+                            const std::vector<Overrides>& combos, const std::string& path,
+                            SweepSpec& spec) {
+  for (const std::string& sc : scenarios)
+    for (const auto& c : combos) {
+      std::vector<std::string> set = spec.set;
+      for (const auto& [p, v] : c) set.push_back(p + "=" + v);
+      sim::Scenario s;
+      try {
+        s = load_scenario(sc, set, true);
+      } catch (const InputError& e) {
+        throw InputError(path + ": configuration " + std::to_string(spec.configs.size()) +
+                         " does not load: " + e.what());
+      }
+      spec.max_time_s = std::max(spec.max_time_s, s.limits.max_time_s);
+      s.seed = 0;  // each episode sets its own
+      const std::string hash =
+          hash_hex(sim::dump_scenario(s) + (spec.score ? "run: --score\n" : "run:\n"));
+      spec.configs.push_back({static_cast<int>(spec.configs.size()), sc, c, hash});
+    }
+}
+
 SweepSpec read_sweep(const std::string& path) {
   SweepSpec spec;
   spec.file = path;
@@ -173,98 +281,10 @@ SweepSpec read_sweep(const std::string& path) {
     }
 
   std::vector<std::string> scenarios;
-  if (!root["scenarios"] || !root["scenarios"].IsSequence() || root["scenarios"].size() == 0)
-    throw InputError(path + ": 'scenarios' must list one or more scenario files");
-  for (const YAML::Node& s : root["scenarios"]) {
-    if (!s.IsScalar())
-      throw InputError(sim::where(path, s) + ": scenarios: each item is a scenario file name");
-    fs::path p = s.Scalar();
-    if (p.is_relative()) p = fs::path(path).parent_path() / p;
-    scenarios.push_back(p.lexically_normal().string());
-  }
-  if (!root["seeds"]) throw InputError(path + ": 'seeds' is required, e.g. seeds: 0..99");
-  if (root["seeds"].IsSequence()) {
-    for (const YAML::Node& s : root["seeds"]) spec.seeds.push_back(seed_value(s, path));
-    if (spec.seeds.empty()) throw InputError(sim::where(path, root["seeds"]) + ": no seeds");
-    const std::set<int> distinct(spec.seeds.begin(), spec.seeds.end());
-    if (distinct.size() != spec.seeds.size())
-      throw InputError(sim::where(path, root["seeds"]) +
-                       ": a seed appears twice in the list; give each once");
-  } else {
-    spec.seeds = parse_seeds(root["seeds"].Scalar(), sim::where(path, root["seeds"]));
-  }
-
-  // the combinations: grid axes (product) then zip groups (paired values, product with the rest)
-  std::vector<Overrides> combos{{}};
-  const YAML::Node grid = root["grid"];
-  if (grid && !grid.IsMap())
-    throw InputError(sim::where(path, grid) + ": grid maps paths to lists");
-  if (grid)
-    for (const auto& kv : grid) {
-      const std::string p = kv.first.Scalar();
-      std::vector<Overrides> axis;
-      for (const std::string& v : axis_values(kv.second, path, p)) axis.push_back({{p, v}});
-      spec.axes.push_back(p);
-      check_grid_size(combos.size(), axis.size(), kv.second, path);
-      extend_product(combos, axis);
-    }
-  if (root["zip"] && !root["zip"].IsSequence())
-    throw InputError(sim::where(path, root["zip"]) +
-                     ": zip is a list of groups, each mapping paths to lists of one length");
-  if (root["zip"])
-    for (const YAML::Node& group : root["zip"]) {
-      if (!group.IsMap())
-        throw InputError(sim::where(path, group) + ": each zip group maps paths to lists");
-      size_t len = 0;
-      std::vector<std::pair<std::string, std::vector<std::string>>> cols;
-      for (const auto& kv : group) {
-        cols.push_back({kv.first.Scalar(), axis_values(kv.second, path, kv.first.Scalar())});
-        if (len && cols.back().second.size() != len)
-          throw InputError(sim::where(path, kv.second) + ": zipped lists must have one length");
-        len = cols.back().second.size();
-        spec.axes.push_back(kv.first.Scalar());
-      }
-      std::vector<Overrides> axis(len);
-      for (size_t i = 0; i < len; ++i)
-        for (const auto& [p, vals] : cols) axis[i].push_back({p, vals[i]});
-      check_grid_size(combos.size(), axis.size(), group, path);
-      if (!axis.empty()) extend_product(combos, axis);
-    }
-  if (spec.axes.empty())
-    throw InputError(path + ": the grid is empty: give grid: {path.to.field: [v1, v2]} (or zip)");
-
-  // counted before anything is built: configurations x scenarios x seeds
-  const double episodes = static_cast<double>(combos.size()) *
-                          static_cast<double>(scenarios.size()) *
-                          static_cast<double>(spec.seeds.size());
-  if (static_cast<double>(combos.size()) * static_cast<double>(scenarios.size()) >
-          SweepSpec::kMaxConfigurations ||
-      episodes > SweepSpec::kMaxEpisodes) {
-    std::ostringstream os;
-    os << path << ": " << combos.size() * scenarios.size() << " configurations x "
-       << spec.seeds.size() << " seeds = " << episodes << " episodes; a sweep has at most "
-       << SweepSpec::kMaxConfigurations << " configurations and " << SweepSpec::kMaxEpisodes
-       << " episodes: split it into several sweep files, or use fewer values or seeds";
-    throw InputError(os.str());
-  }
-  // every configuration must load: unknown paths and bad values are found now
-  for (const std::string& sc : scenarios)
-    for (const auto& c : combos) {
-      std::vector<std::string> set = spec.set;
-      for (const auto& [p, v] : c) set.push_back(p + "=" + v);
-      sim::Scenario s;
-      try {
-        s = load_scenario(sc, set, true);
-      } catch (const InputError& e) {
-        throw InputError(path + ": configuration " + std::to_string(spec.configs.size()) +
-                         " does not load: " + e.what());
-      }
-      spec.max_time_s = std::max(spec.max_time_s, s.limits.max_time_s);
-      s.seed = 0;  // each episode sets its own
-      const std::string hash =
-          hash_hex(sim::dump_scenario(s) + (spec.score ? "run: --score\n" : "run:\n"));
-      spec.configs.push_back({static_cast<int>(spec.configs.size()), sc, c, hash});
-    }
+  read_scenarios_and_seeds(root, path, spec, scenarios);
+  const std::vector<Overrides> combos = read_combinations(root, path, spec);
+  check_sweep_size(combos.size(), scenarios.size(), spec.seeds.size(), path);
+  resolve_configurations(scenarios, combos, path, spec);
   return spec;
 }
 
