@@ -91,37 +91,28 @@ void finish(const SweepSpec& spec, const fs::path& dir, const std::vector<nlohma
                         "python3-matplotlib)");
 }
 
-int run_sweep(const SweepOptions& o) {
-  const SweepSpec spec = load_sweep(o.spec);
-  const auto [shard, shards] = parse_shard(o.shard);
-  if (o.memory_limit_mb > 0 && o.memory_limit_mb < SweepOptions::kMinMemoryLimitMb)
-    throw InputError("--memory-limit-mb " + std::to_string(o.memory_limit_mb) +
-                     ": too little for any episode to start; give 0 (no limit) or at least " +
-                     std::to_string(static_cast<int>(SweepOptions::kMinMemoryLimitMb)));
-  const std::vector<std::string> launcher = parse_launcher(o.launcher);
-  const std::vector<SweepEpisode> all = spec.episodes();
-  std::vector<SweepEpisode> mine;
-  for (const SweepEpisode& e : all)
-    if (e.index % shards == shard) mine.push_back(e);
-  const int jobs = episode_parallelism(o.jobs);
+void print_plan(const SweepSpec& spec, size_t all, size_t mine, int shard, int shards, int jobs) {
   // closed loop on this machine: ~12x real time per core (README, benchmarks)
-  const double est_s = static_cast<double>(mine.size()) * spec.max_time_s / 12.0 / jobs;
-  if (o.plan) {
-    std::printf("sweep %s (%s): %zu configurations x %zu seeds = %zu episodes", spec.name.c_str(),
-                spec.hash.c_str(), spec.configs.size(), spec.seeds.size(), all.size());
-    if (shards > 1) std::printf(", shard %d/%d: %zu", shard, shards, mine.size());
-    std::printf(
-        "\nat most %.0f s per episode of simulated time; estimate <= %.1f min with %d jobs "
-        "at ~12x real time per core (episodes that end early take less)\n",
-        spec.max_time_s, est_s / 60, jobs);
-    return 0;
-  }
+  const double est_s = static_cast<double>(mine) * spec.max_time_s / 12.0 / jobs;
+  std::printf("sweep %s (%s): %zu configurations x %zu seeds = %zu episodes", spec.name.c_str(),
+              spec.hash.c_str(), spec.configs.size(), spec.seeds.size(), all);
+  if (shards > 1) std::printf(", shard %d/%d: %zu", shard, shards, mine);
+  std::printf(
+      "\nat most %.0f s per episode of simulated time; estimate <= %.1f min with %d jobs "
+      "at ~12x real time per core (episodes that end early take less)\n",
+      spec.max_time_s, est_s / 60, jobs);
+}
+
+// The output folder checked to be this sweep's (or new) and labelled with it; returns the
+// results it already holds, each checked against the sweep as it is now.
+std::vector<nlohmann::json> open_output(const SweepOptions& o, const SweepSpec& spec, int shard,
+                                        int shards, size_t all) {
   if (o.out.empty()) throw InputError("--out DIR is required (where episodes.jsonl goes)");
   const fs::path dir(o.out);
   const fs::path meta = dir / "sweep.json", log = dir / "episodes.jsonl";
   const nlohmann::json identity = {{"name", spec.name}, {"file", fs::absolute(spec.file).string()},
                                    {"hash", spec.hash}, {"shard", shard},
-                                   {"shards", shards},  {"episodes", all.size()}};
+                                   {"shards", shards},  {"episodes", all}};
   if (fs::exists(meta)) {
     std::ifstream in(meta);
     const nlohmann::json old = nlohmann::json::parse(in);
@@ -140,6 +131,82 @@ int run_sweep(const SweepOptions& o) {
   fs::create_directories(dir / "episodes", ec);
   if (ec) throw InputError(o.out + ": cannot create the output folder");
   write_json(meta.string(), identity);
+  return records;
+}
+
+EpisodeSpec episode_spec(const SweepSpec& spec, const SweepEpisode& e, const fs::path& dir,
+                         const SweepOptions& o, const std::vector<std::string>& launcher) {
+  const SweepConfig& c = spec.configs[static_cast<size_t>(e.config)];
+  EpisodeSpec es;
+  es.scenario = c.scenario;
+  es.set = spec.set;
+  for (const auto& [p, v] : c.params) es.set.push_back(p + "=" + v);
+  es.set.push_back("seed=" + std::to_string(e.seed));
+  es.dir = dir / "episodes" / e.key();
+  es.score = spec.score;
+  es.timeout_s = spec.timeout_s;
+  es.memory_limit_mb = o.memory_limit_mb;
+  es.launcher = launcher;
+  return es;
+}
+
+// The progress line: a bar on a terminal, a line per episode in a log.
+class SweepProgress {
+ public:
+  SweepProgress(size_t shard_total, size_t to_run, const std::vector<nlohmann::json>& done)
+      : total_(shard_total),
+        to_run_(to_run),
+        tty_(isatty(fileno(stderr))),
+        t0_(std::chrono::steady_clock::now()) {
+    for (const auto& r : done) successes_ += r["outcome"] == "success";
+  }
+  void add(const nlohmann::json& rec, size_t total_done) {
+    ++finished_;
+    successes_ += rec["outcome"] == "success";
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    const double eta = el / finished_ * static_cast<double>(to_run_ - finished_);
+    const double rate = 100.0 * successes_ / std::max<size_t>(1, total_done);
+    if (tty_) {
+      const int width = 30,
+                fill = static_cast<int>(width * total_done / std::max<size_t>(1, total_));
+      std::fprintf(stderr, "\r[%s%s] %zu/%zu  success %.0f %%  ETA %.0f s   ",
+                   std::string(static_cast<size_t>(fill), '#').c_str(),
+                   std::string(static_cast<size_t>(width - fill), '.').c_str(), total_done, total_,
+                   rate, eta);
+    } else {
+      std::fprintf(stderr, "sweep: %zu/%zu done, success %.0f %%, ETA %.0f s\n", total_done, total_,
+                   rate, eta);
+    }
+  }
+  void end() const {
+    if (tty_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  size_t total_, to_run_, finished_ = 0, successes_ = 0;
+  bool tty_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+int run_sweep(const SweepOptions& o) {
+  const SweepSpec spec = load_sweep(o.spec);
+  const auto [shard, shards] = parse_shard(o.shard);
+  if (o.memory_limit_mb > 0 && o.memory_limit_mb < SweepOptions::kMinMemoryLimitMb)
+    throw InputError("--memory-limit-mb " + std::to_string(o.memory_limit_mb) +
+                     ": too little for any episode to start; give 0 (no limit) or at least " +
+                     std::to_string(static_cast<int>(SweepOptions::kMinMemoryLimitMb)));
+  const std::vector<std::string> launcher = parse_launcher(o.launcher);
+  const std::vector<SweepEpisode> all = spec.episodes();
+  std::vector<SweepEpisode> mine;
+  for (const SweepEpisode& e : all)
+    if (e.index % shards == shard) mine.push_back(e);
+  const int jobs = episode_parallelism(o.jobs);
+  if (o.plan) {
+    print_plan(spec, all.size(), mine.size(), shard, shards, jobs);
+    return 0;
+  }
+  std::vector<nlohmann::json> records = open_output(o, spec, shard, shards, all.size());
+  const fs::path dir(o.out), log = dir / "episodes.jsonl";
   std::map<std::string, bool> done;
   for (const auto& r : records) done[r["key"]] = true;
   std::vector<SweepEpisode> todo;
@@ -151,24 +218,10 @@ int run_sweep(const SweepOptions& o) {
   std::vector<Job> list;
   std::vector<EpisodeSpec> specs;
   for (const SweepEpisode& e : todo) {
-    const SweepConfig& c = spec.configs[static_cast<size_t>(e.config)];
-    EpisodeSpec es;
-    es.scenario = c.scenario;
-    es.set = spec.set;
-    for (const auto& [p, v] : c.params) es.set.push_back(p + "=" + v);
-    es.set.push_back("seed=" + std::to_string(e.seed));
-    es.dir = dir / "episodes" / e.key();
-    es.score = spec.score;
-    es.timeout_s = spec.timeout_s;
-    es.memory_limit_mb = o.memory_limit_mb;
-    es.launcher = launcher;
-    list.push_back(episode_job(es));
-    specs.push_back(es);
+    specs.push_back(episode_spec(spec, e, dir, o, launcher));
+    list.push_back(episode_job(specs.back()));
   }
-  const bool tty = isatty(fileno(stderr));
-  const auto t0 = std::chrono::steady_clock::now();
-  size_t finished = 0, successes = 0;
-  for (const auto& r : records) successes += r["outcome"] == "success";
+  SweepProgress progress(mine.size(), todo.size(), records);
   run_jobs(list, jobs, [&](size_t i, const ProcessResult& pr) {
     const SweepEpisode& e = todo[i];
     const SweepConfig& c = spec.configs[static_cast<size_t>(e.config)];
@@ -181,25 +234,9 @@ int run_sweep(const SweepOptions& o) {
     rec.update(episode_record(specs[i], pr));
     append_durably(log, rec);
     records.push_back(rec);
-    ++finished;
-    successes += rec["outcome"] == "success";
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double eta = el / finished * static_cast<double>(todo.size() - finished);
-    const size_t total_done = records.size();
-    const double rate = 100.0 * successes / std::max<size_t>(1, total_done);
-    if (tty) {
-      const int width = 30,
-                fill = static_cast<int>(width * total_done / std::max<size_t>(1, mine.size()));
-      std::fprintf(stderr, "\r[%s%s] %zu/%zu  success %.0f %%  ETA %.0f s   ",
-                   std::string(static_cast<size_t>(fill), '#').c_str(),
-                   std::string(static_cast<size_t>(width - fill), '.').c_str(), total_done,
-                   mine.size(), rate, eta);
-    } else {
-      std::fprintf(stderr, "sweep: %zu/%zu done, success %.0f %%, ETA %.0f s\n", total_done,
-                   mine.size(), rate, eta);
-    }
+    progress.add(rec, records.size());
   });
-  if (tty) std::fprintf(stderr, "\n");
+  progress.end();
   finish(spec, dir, records);
   return 0;
 }
