@@ -31,7 +31,14 @@ void CornerDetector::eigen_map(const cv::Mat& gray) {
   ixy_.create(h, w, CV_32F);
   iyy_.create(h, w, CV_32F);
   eig_.create(h, w, CV_32F);
-  // sobel 3x3 gradients, scaled so a step of 1 (grey/255) per pixel gives 1
+  gradient_products(gray);
+  min_eigenvalues(w, h);
+}
+
+// Sobel 3x3 gradients, scaled so a step of 1 (grey/255) per pixel gives 1, as the products
+// Ix^2, IxIy, Iy^2 (zero on the border rows and columns).
+void CornerDetector::gradient_products(const cv::Mat& gray) {
+  const int w = gray.cols, h = gray.rows;
   constexpr float k = 1.f / (8.f * 255.f);
   for (int y = 0; y < h; ++y) {
     float* xx = ixx_.ptr<float>(y);
@@ -57,7 +64,11 @@ void CornerDetector::eigen_map(const cv::Mat& gray) {
       yy[x] = fy * fy;
     }
   }
-  // box sums over the window: running column sums down the image, a running row sum across
+}
+
+// The smaller eigenvalue of the structure tensor summed over the window, at every pixel. Box
+// sums: running column sums down the image, a running row sum across.
+void CornerDetector::min_eigenvalues(int w, int h) {
   const int r = p_.window_px / 2;
   col_xx_.assign(w, 0.f);
   col_xy_.assign(w, 0.f);

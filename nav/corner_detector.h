@@ -70,6 +70,8 @@ class CornerDetector {
 
  private:
   void eigen_map(const cv::Mat& gray);
+  void gradient_products(const cv::Mat& gray);  // ixx_, ixy_, iyy_
+  void min_eigenvalues(int w, int h);           // eig_ from them
 
   CornerParams p_;
   cv::Mat ixx_, ixy_, iyy_;                      // gradient products (CV_32F)

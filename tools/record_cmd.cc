@@ -105,6 +105,26 @@ const std::vector<std::string> kRecordOutputs = {
     "index.csv"};
 const char* const kSequenceFolders = "seq_[0-9]{4}";
 
+// What each file of a sequence holds, in words, for meta.json.
+nlohmann::json conventions() {
+  return {
+      {"frames", "frames/NNNNNN.png: 8-bit RGB as the camera saw it, sensor noise included"},
+      {"depth", "depth/NNNNNN.png: 16-bit, millimetres along the optical axis, 0 = no surface"},
+      {"flow",
+       "flow/NNNNNN.flo (Middlebury, cv::readOpticalFlow): at each pixel of frame t-1, its "
+       "position in frame t minus its position in frame t-1, in pixels, x right, y down; "
+       "unknown flow is 1e10 and flow_valid/NNNNNN.png is 0 there (occluded, sky, out of view)"},
+      {"instances",
+       "instances/NNNNNN.png: 16-bit ids, terrain 0, rocks 1..n (rocks.csv), rover "
+       "60000, sky 65535"},
+      {"poses",
+       "poses.txt: TUM 'timestamp tx ty tz qx qy qz qw', camera in world; camera "
+       "frame x right, y down, z forward; world z up"},
+      {"foe_ttc",
+       "foe_ttc.csv: true FOE of the camera translation since the previous frame "
+       "(px) and each visible rock's true TTC (median over its pixels, s)"}};
+}
+
 nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
   std::vector<std::string> set = base_overrides(o);
   set.insert(set.end(), q.overrides.begin(), q.overrides.end());
@@ -168,22 +188,7 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
   meta["camera"] = {{"width", K.width}, {"height", K.height}, {"fx", K.fx},
                     {"fy", K.fy},       {"cx", K.cx},         {"cy", K.cy},
                     {"k1", K.k1},       {"k2", K.k2},         {"fps", sc.camera.fps}};
-  meta["conventions"] = {
-      {"frames", "frames/NNNNNN.png: 8-bit RGB as the camera saw it, sensor noise included"},
-      {"depth", "depth/NNNNNN.png: 16-bit, millimetres along the optical axis, 0 = no surface"},
-      {"flow",
-       "flow/NNNNNN.flo (Middlebury, cv::readOpticalFlow): at each pixel of frame t-1, its "
-       "position in frame t minus its position in frame t-1, in pixels, x right, y down; "
-       "unknown flow is 1e10 and flow_valid/NNNNNN.png is 0 there (occluded, sky, out of view)"},
-      {"instances",
-       "instances/NNNNNN.png: 16-bit ids, terrain 0, rocks 1..n (rocks.csv), rover "
-       "60000, sky 65535"},
-      {"poses",
-       "poses.txt: TUM 'timestamp tx ty tz qx qy qz qw', camera in world; camera "
-       "frame x right, y down, z forward; world z up"},
-      {"foe_ttc",
-       "foe_ttc.csv: true FOE of the camera translation since the previous frame "
-       "(px) and each visible rock's true TTC (median over its pixels, s)"}};
+  meta["conventions"] = conventions();
   write_json((q.dir / "meta.json").string(), meta);
   return {{"dir", q.dir.filename().string()},
           {"overrides", q.overrides},
@@ -196,10 +201,9 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
           {"score", meta["score"]}};
 }
 
-// `current_dir` is the folder being written (so that an error marks it failed).
-int run_record(const RecordOptions& o, std::string& current_dir) {
-  if (o.frames < 0) throw InputError("--frames must be 0 (no limit) or more");
-  // the combinations: the product of every --vary axis and the seeds
+// The sequences: the product of every --vary axis and the seeds, each as --set overrides, each
+// loaded before anything is written.
+std::vector<Sequence> plan_sequences(const RecordOptions& o) {
   std::vector<Overrides> combos{{}};
   auto axis = [&](const std::string& path, const std::vector<std::string>& values) {
     std::vector<Overrides> a;
@@ -238,6 +242,13 @@ int run_record(const RecordOptions& o, std::string& current_dir) {
     std::snprintf(name, sizeof name, "seq_%04zu", i);
     seqs.push_back({sets[i], sets.size() == 1 ? fs::path(o.out) : fs::path(o.out) / name});
   }
+  return seqs;
+}
+
+// `current_dir` is the folder being written (so that an error marks it failed).
+int run_record(const RecordOptions& o, std::string& current_dir) {
+  if (o.frames < 0) throw InputError("--frames must be 0 (no limit) or more");
+  const std::vector<Sequence> seqs = plan_sequences(o);
   // an earlier recording's frames, sequences or video would pass for this one's
   const int removed = remove_earlier_outputs(o.out, kRecordOutputs, kSequenceFolders);
   if (removed)

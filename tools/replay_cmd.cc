@@ -63,28 +63,68 @@ struct ReplayOptions {
   int max_frames = 0;
 };
 
+// What the replay saw, for its printout.
+struct ReplayStats {
+  std::map<std::string, int> behaviours;
+  int frames = 0, foe_ok = 0, avoid_starts = 0;
+  long tracked = 0;
+  double nav_us = 0;
+  bool was_avoiding = false, lost = false, reached = false;
+
+  void add(const nav::Decision& d) {
+    ++behaviours[nav::to_string(d.behaviour)];
+    foe_ok += d.foe.ok;
+    tracked += static_cast<long>(d.flow.size());
+    nav_us += d.times.total_us;
+    if (d.behaviour == nav::Behaviour::kAvoid && !was_avoiding) ++avoid_starts;
+    was_avoiding = d.behaviour == nav::Behaviour::kAvoid;
+    lost |= d.target.lost;
+    reached |= d.target.reached;
+    ++frames;
+  }
+
+  void print(const nav::Decision& last) const {
+    std::fprintf(stdout, "frames: %d   FOE found: %d (%.0f %%)   mean tracked features: %.1f\n",
+                 frames, foe_ok, 100.0 * foe_ok / frames, static_cast<double>(tracked) / frames);
+    std::ostringstream b;
+    for (const auto& [k, v] : behaviours) b << k << " " << v << "  ";
+    std::fprintf(stdout, "behaviours (frames): %s\n", b.str().c_str());
+    std::fprintf(stdout, "avoidance manoeuvres: %d   final command: %s fwd %.2f turn %+.2f\n",
+                 avoid_starts, nav::to_string(last.behaviour), last.command.forward,
+                 last.command.turn);
+    if (last.target.designated)
+      std::fprintf(stdout, "target: %s\n",
+                   reached ? "reached (stop issued)"
+                   : lost  ? "lost"
+                           : "tracked");
+    std::fprintf(stdout, "navigator: %.3f ms per frame (mean, this machine)\n",
+                 nav_us / frames / 1000.0);
+  }
+};
+
+std::unique_ptr<FrameSource> replay_source(const ReplayOptions& o) {
+  if (!o.inputs.empty()) return open_source(o.inputs, o.fps);
+  if (o.synthetic != "left" && o.synthetic != "right")
+    throw InputError("--synthetic must be left or right (got '" + o.synthetic + "')");
+  return std::make_unique<SyntheticSource>(o.synthetic == "left" ? -1 : 1, 40);
+}
+
+void set_target(const ReplayOptions& o, cv::Size size, nav::Navigator& navigator) {
+  if (o.target.empty()) return;
+  if (o.target.size() != 2) throw InputError("--target takes X,Y (two numbers)");
+  if (o.target[0] < 0 || o.target[1] < 0 || o.target[0] > size.width - 1 ||
+      o.target[1] > size.height - 1)
+    throw InputError("--target " + std::to_string(o.target[0]) + "," + std::to_string(o.target[1]) +
+                     " lies outside the " + std::to_string(size.width) + "x" +
+                     std::to_string(size.height) + " image; give a pixel of the first frame");
+  navigator.set_target(
+      cv::Point2f(static_cast<float>(o.target[0]), static_cast<float>(o.target[1])));
+}
+
 int run_replay(const ReplayOptions& o) {
-  std::unique_ptr<FrameSource> src;
-  if (o.inputs.empty()) {
-    if (o.synthetic != "left" && o.synthetic != "right")
-      throw InputError("--synthetic must be left or right (got '" + o.synthetic + "')");
-    src = std::make_unique<SyntheticSource>(o.synthetic == "left" ? -1 : 1, 40);
-  } else {
-    src = open_source(o.inputs, o.fps);
-  }
-  const cv::Size size = src->size();
+  const std::unique_ptr<FrameSource> src = replay_source(o);
   nav::Navigator navigator(nav::NavParams{});
-  if (!o.target.empty()) {
-    if (o.target.size() != 2) throw InputError("--target takes X,Y (two numbers)");
-    if (o.target[0] < 0 || o.target[1] < 0 || o.target[0] > size.width - 1 ||
-        o.target[1] > size.height - 1)
-      throw InputError("--target " + std::to_string(o.target[0]) + "," +
-                       std::to_string(o.target[1]) + " lies outside the " +
-                       std::to_string(size.width) + "x" + std::to_string(size.height) +
-                       " image; give a pixel of the first frame");
-    navigator.set_target(
-        cv::Point2f(static_cast<float>(o.target[0]), static_cast<float>(o.target[1])));
-  }
+  set_target(o, src->size(), navigator);
 
   fs::create_directories(o.out);
   // an earlier replay's log, video or overlay frames would pass for this one's
@@ -95,59 +135,33 @@ int run_replay(const ReplayOptions& o) {
   VideoWriter video((fs::path(o.out) / "overlay.mp4").string(), o.fps);
 
   std::fprintf(stdout, "input: %s\n", src->describe().c_str());
-  std::map<std::string, int> behaviours;
-  int frames = 0, foe_ok = 0, avoid_starts = 0;
-  long tracked = 0;
-  double nav_us = 0;
-  bool was_avoiding = false, lost = false, reached = false;
+  ReplayStats stats;
   SourceFrame f;
   cv::Mat overlay;
   const bool tty = isatty(fileno(stderr));
-  while ((o.max_frames <= 0 || frames < o.max_frames) && src->next(f)) {
+  while ((o.max_frames <= 0 || stats.frames < o.max_frames) && src->next(f)) {
     const nav::Decision& d =
         navigator.step({f.gray, f.t_s, std::nullopt, std::nullopt, std::nullopt});
     log << perception_json(d).dump() << '\n';
-    ++behaviours[nav::to_string(d.behaviour)];
-    foe_ok += d.foe.ok;
-    tracked += static_cast<long>(d.flow.size());
-    nav_us += d.times.total_us;
-    if (d.behaviour == nav::Behaviour::kAvoid && !was_avoiding) ++avoid_starts;
-    was_avoiding = d.behaviour == nav::Behaviour::kAvoid;
-    lost |= d.target.lost;
-    reached |= d.target.reached;
     if (!o.no_video || o.frames_png) {
       nav::draw_overlay(f.bgr, d, overlay);
       if (!o.no_video) video.write(overlay);
       if (o.frames_png) {
         char name[32];
-        std::snprintf(name, sizeof name, "%06d.png", frames);
+        std::snprintf(name, sizeof name, "%06d.png", stats.frames);
         write_image((fs::path(o.out) / "overlay" / name).string(), overlay);
       }
     }
-    ++frames;
-    if (frames % 100 == 0)
-      std::fprintf(stderr, tty ? "\rreplay: %d frames" : "replay: %d frames\n", frames);
+    stats.add(d);
+    if (stats.frames % 100 == 0)
+      std::fprintf(stderr, tty ? "\rreplay: %d frames" : "replay: %d frames\n", stats.frames);
   }
-  if (tty && frames >= 100) std::fprintf(stderr, "\n");
+  if (tty && stats.frames >= 100) std::fprintf(stderr, "\n");
   video.close();
-  if (frames == 0) throw InputError(src->describe() + ": no frame could be read");
+  if (stats.frames == 0) throw InputError(src->describe() + ": no frame could be read");
   log.commit();
 
-  std::fprintf(stdout, "frames: %d   FOE found: %d (%.0f %%)   mean tracked features: %.1f\n",
-               frames, foe_ok, 100.0 * foe_ok / frames, static_cast<double>(tracked) / frames);
-  std::ostringstream b;
-  for (const auto& [k, v] : behaviours) b << k << " " << v << "  ";
-  std::fprintf(stdout, "behaviours (frames): %s\n", b.str().c_str());
-  std::fprintf(stdout, "avoidance manoeuvres: %d   final command: %s fwd %.2f turn %+.2f\n",
-               avoid_starts, nav::to_string(navigator.last().behaviour),
-               navigator.last().command.forward, navigator.last().command.turn);
-  if (navigator.last().target.designated)
-    std::fprintf(stdout, "target: %s\n",
-                 reached ? "reached (stop issued)"
-                 : lost  ? "lost"
-                         : "tracked");
-  std::fprintf(stdout, "navigator: %.3f ms per frame (mean, this machine)\n",
-               nav_us / frames / 1000.0);
+  stats.print(navigator.last());
   std::fprintf(stdout, "wrote: %s", log_path.string().c_str());
   if (!o.no_video) std::fprintf(stdout, ", %s (%s)", video.path().c_str(), video.codec().c_str());
   if (o.frames_png) std::fprintf(stdout, ", %s/", (fs::path(o.out) / "overlay").string().c_str());
