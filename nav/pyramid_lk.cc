@@ -4,6 +4,29 @@
 
 namespace roverloop::nav {
 
+namespace {
+
+// The bilinear weights of a sub-pixel point over its 2x2 neighbourhood, whose top-left pixel is
+// (x, y): a sample is w00 * I(y, x) + w01 * I(y, x+1) + w10 * I(y+1, x) + w11 * I(y+1, x+1).
+struct Bilinear {
+  int x, y;
+  float w00, w01, w10, w11;
+  explicit Bilinear(cv::Point2f p)
+      : x(static_cast<int>(std::floor(p.x))), y(static_cast<int>(std::floor(p.y))) {
+    const float ax = p.x - static_cast<float>(x), ay = p.y - static_cast<float>(y);
+    w00 = (1 - ax) * (1 - ay);
+    w01 = ax * (1 - ay);
+    w10 = (1 - ax) * ay;
+    w11 = ax * ay;
+  }
+  // the sample at column i of the rows r0 (y) and r1 (y + 1)
+  float at(const float* r0, const float* r1, int i) const {
+    return w00 * r0[i] + w01 * r0[i + 1] + w10 * r1[i] + w11 * r1[i + 1];
+  }
+};
+
+}  // namespace
+
 void check(const LkParams& p, const std::string& prefix) {
   config::check_ranges(p, prefix);
   check_rules(p, prefix);
@@ -170,16 +193,14 @@ void PyramidLk::track(const Pyramid& prev, const Pyramid& cur, const std::vector
       const int w = I.cols, h = I.rows;
       const cv::Point2f p = from[k] * scale + cv::Point2f(pad, pad);
       // the template window with bilinear weights that are the same for every sample
-      const int px = static_cast<int>(std::floor(p.x)), py = static_cast<int>(std::floor(p.y));
+      const Bilinear a(p);
+      const int px = a.x, py = a.y;
       const bool fits = px - r >= 1 && py - r >= 1 && px + r + 2 < w && py + r + 2 < h;
       if (!fits) {
         if (level == 0) st = TrackStatus::kOutOfImage;
         if (level > 0) g *= 2.f;
         continue;
       }
-      const float ax = p.x - static_cast<float>(px), ay = p.y - static_cast<float>(py);
-      const float w00 = (1 - ax) * (1 - ay), w01 = ax * (1 - ay), w10 = (1 - ax) * ay,
-                  w11 = ax * ay;
       double gxx = 0, gxy = 0, gyy = 0;
       for (int j = 0; j < side; ++j) {
         const int row = py - r + j, col = px - r;
@@ -194,9 +215,9 @@ void PyramidLk::track(const Pyramid& prev, const Pyramid& cur, const std::vector
         float* ty = &ty_[j * side];
         float sxx = 0, sxy = 0, syy = 0;
         for (int i = 0; i < side; ++i) {
-          t[i] = w00 * i0[i] + w01 * i0[i + 1] + w10 * i1[i] + w11 * i1[i + 1];
-          tx[i] = w00 * x0[i] + w01 * x0[i + 1] + w10 * x1[i] + w11 * x1[i + 1];
-          ty[i] = w00 * y0[i] + w01 * y0[i + 1] + w10 * y1[i] + w11 * y1[i + 1];
+          t[i] = a.at(i0, i1, i);
+          tx[i] = a.at(x0, x1, i);
+          ty[i] = a.at(y0, y1, i);
           sxx += tx[i] * tx[i];
           sxy += tx[i] * ty[i];
           syy += ty[i] * ty[i];
@@ -218,14 +239,12 @@ void PyramidLk::track(const Pyramid& prev, const Pyramid& cur, const std::vector
       bool inside = true;
       for (int it = 0; it < p_.max_iterations; ++it) {
         const cv::Point2f q = p + g + d;
-        const int qx = static_cast<int>(std::floor(q.x)), qy = static_cast<int>(std::floor(q.y));
+        const Bilinear b(q);
+        const int qx = b.x, qy = b.y;
         if (qx - r < 0 || qy - r < 0 || qx + r + 1 >= w || qy + r + 1 >= h) {
           inside = false;
           break;
         }
-        const float bx = q.x - static_cast<float>(qx), by = q.y - static_cast<float>(qy);
-        const float v00 = (1 - bx) * (1 - by), v01 = bx * (1 - by), v10 = (1 - bx) * by,
-                    v11 = bx * by;
         double b1 = 0, b2 = 0, abs_sum = 0;
         for (int j = 0; j < side; ++j) {
           const float* j0 = J.ptr<float>(qy - r + j) + (qx - r);
@@ -235,7 +254,7 @@ void PyramidLk::track(const Pyramid& prev, const Pyramid& cur, const std::vector
           const float* ty = &ty_[j * side];
           float s1 = 0, s2 = 0, sa = 0;
           for (int i = 0; i < side; ++i) {
-            const float e = t[i] - (v00 * j0[i] + v01 * j0[i + 1] + v10 * j1[i] + v11 * j1[i + 1]);
+            const float e = t[i] - b.at(j0, j1, i);
             s1 += tx[i] * e;
             s2 += ty[i] * e;
             sa += std::fabs(e);
