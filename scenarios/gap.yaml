@@ -1,18 +1,12 @@
 # Two rocks with a 0.9 m gap between them on the path (the rover is 0.33 m wide).
+base: common/course.yaml
 name: gap
 seed: 14
 world:
-  terrain: {size_m: 20, rms_slope_deg: 2}
   rocks:
-    random: false
     explicit:
       - {x_m: -1.0, y_m: 0.75, diameter_m: 0.6, height_m: 0.3}
       - {x_m: -1.0, y_m: -0.75, diameter_m: 0.6, height_m: 0.3}
-rover:
-  start: {x_m: -5, y_m: 0, yaw_deg: 0}
-nav:
-  preset: robust  # the paper's pipeline with its extensions on (README, "The navigator")
 goal: {kind: line, x_m: 2, heading_deg: 0}
-limits: {max_time_s: 90}
 # measured on seeds 0..7 (robust preset): 8 of 8 succeed; 0.5 false alarms per 10 m
 expect: {seeds: 0..7, success_rate: {min: 0.75}, false_alarms_per_10m: {max: 3}}

@@ -1,14 +1,8 @@
 # The nominal field (k = 0.05, Spirit/Gusev): drive 10 m.
+base: common/field.yaml
 name: nominal_field
 seed: 32
 world:
-  terrain: {size_m: 30}
-  rocks: {k: 0.05, d_min_m: 0.1, d_max_m: 1.5, clear_radius_m: 1.0}
-rover:
-  start: {x_m: -5, y_m: 0, yaw_deg: 0}
-nav:
-  preset: robust  # the paper's pipeline with its extensions on (README, "The navigator")
-goal: {kind: line, x_m: 5, heading_deg: 0}
-limits: {max_time_s: 150}
-# measured on seeds 0..7 (robust preset): 2 of 8 succeed, 6 collide; 0.8 false alarms per 10 m
-expect: {seeds: 0..7, false_alarms_per_10m: {max: 3}}
+  rocks: {k: 0.05}
+# measured on seeds 0..199 (robust preset): 84 of 200 succeed, 111 collide; 0.54 false alarms per 10 m
+expect: {seeds: 0..49, baseline_seeds: 0..199, false_alarms_per_10m: {max: 3}}

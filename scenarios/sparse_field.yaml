@@ -1,14 +1,8 @@
 # A sparse Golombek-Rapp field (k = 0.02, Phoenix-like): drive 10 m.
+base: common/field.yaml
 name: sparse_field
 seed: 31
 world:
-  terrain: {size_m: 30}
-  rocks: {k: 0.02, d_min_m: 0.1, d_max_m: 1.5, clear_radius_m: 1.0}
-rover:
-  start: {x_m: -5, y_m: 0, yaw_deg: 0}
-nav:
-  preset: robust  # the paper's pipeline with its extensions on (README, "The navigator")
-goal: {kind: line, x_m: 5, heading_deg: 0}
-limits: {max_time_s: 150}
+  rocks: {k: 0.02}
 # measured on seeds 0..7 (robust preset): 7 of 8 succeed, 1 collides
 expect: {seeds: 0..7, success_rate: {min: 0.75}}

@@ -1,10 +1,9 @@
 # An unavoidable wall across the whole path: stop in front of it without touching it.
+base: common/course.yaml
 name: stop_wall
 seed: 61
 world:
-  terrain: {size_m: 20, rms_slope_deg: 2}
   rocks:
-    random: false
     explicit:
       - {x_m: -1.0, y_m: -2.4, diameter_m: 0.7, height_m: 0.5}
       - {x_m: -1.0, y_m: -1.8, diameter_m: 0.7, height_m: 0.5}
@@ -15,14 +14,10 @@ world:
       - {x_m: -1.0, y_m: 1.2, diameter_m: 0.7, height_m: 0.5}
       - {x_m: -1.0, y_m: 1.8, diameter_m: 0.7, height_m: 0.5}
       - {x_m: -1.0, y_m: 2.4, diameter_m: 0.7, height_m: 0.5}
-rover:
-  start: {x_m: -5, y_m: 0, yaw_deg: 0}
 nav:
-  preset: robust
   heading: {enabled: false}
   # extension: a cluster under stop_ttc_s stops the rover for good (checked before turning)
   avoid: {stop_ttc_s: 3.0}
 goal: {kind: stop}
-limits: {max_time_s: 90}
 # measured on seeds 0..7 (robust preset): 7 of 8 stop in front of the wall, 1 collides
 expect: {seeds: 0..7, success_rate: {min: 0.75}}

@@ -1,10 +1,9 @@
 # A wall of rocks across the path with one 1.2 m opening, 1.5 m left of the path.
+base: common/course.yaml
 name: wall_opening
 seed: 15
 world:
-  terrain: {size_m: 20, rms_slope_deg: 2}
   rocks:
-    random: false
     explicit:
       - {x_m: -1.0, y_m: -3.0, diameter_m: 0.6, height_m: 0.35}
       - {x_m: -1.0, y_m: -2.4, diameter_m: 0.6, height_m: 0.35}
@@ -16,10 +15,6 @@ world:
       - {x_m: -1.0, y_m: 2.4, diameter_m: 0.6, height_m: 0.35}
       - {x_m: -1.0, y_m: 3.0, diameter_m: 0.6, height_m: 0.35}
       - {x_m: -1.0, y_m: 3.6, diameter_m: 0.6, height_m: 0.35}
-rover:
-  start: {x_m: -5, y_m: 0, yaw_deg: 0}
-nav:
-  preset: robust  # the paper's pipeline with its extensions on (README, "The navigator")
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 120}
 # measured on seeds 0..7 (robust preset): 0 of 8 succeed, 8 collide; 0.0 false alarms per 10 m

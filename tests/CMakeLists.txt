@@ -65,7 +65,7 @@ add_test(NAME regress_suite
                  --baseline ${PROJECT_SOURCE_DIR}/scenarios/baseline.json
                  --report ${CMAKE_BINARY_DIR}/regress/report)
 set_tests_properties(regress_suite PROPERTIES LABELS scenario ENVIRONMENT "DISPLAY="
-                     TIMEOUT 1200 RUN_SERIAL TRUE)
+                     TIMEOUT 1800 RUN_SERIAL TRUE)
 add_dependencies(world_cli_test roverloop)
 
 if(ROVERLOOP_BENCHMARKS)

@@ -121,7 +121,9 @@ std::string expectation_text(const Case& c) {
   if (c.seeds.empty()) return c.expect.outcome;
   std::string s;
   for (const RateTest& t : c.tests) s += (s.empty() ? "" : ", ") + t.what;
-  return s + " (seeds " + c.expect.seeds + ")";
+  // the seeds that ran: the expectation's, the baseline's, or cut by --seeds
+  return s + " (seeds " + std::to_string(c.seeds.front()) + ".." + std::to_string(c.seeds.back()) +
+         ")";
 }
 
 std::string measured_text(const Case& c) {
