@@ -1,5 +1,6 @@
 #include "sim/scenario_file.h"
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -59,7 +60,64 @@ void check_unique_keys(const YAML::Node& node, const std::string& file) {
   check_unique_keys(node, file, nodes);
 }
 
+namespace {
+
+// yaml-cpp 0.7 loops for ever on some ',' outside [ ] and { } where a value starts ("," alone,
+// "- a\n,", "# c\n,"). YAML never lets a plain value start with ',', so such a comma is refused
+// here, by line, before the parser sees it. Quoted text and comments are skipped; a block scalar
+// (| or >) whose line starts with ',' is refused too (scenario values are one line).
+void refuse_stray_commas(const std::string& text, const std::string& file) {
+  int depth = 0, line = 1;
+  bool value_start = true;  // only white space or an indicator ("- ", "? ", ": ") since
+  char quote = 0;           // the line's start, a '[', '{' or ','
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      if (!quote) value_start = true;
+      continue;
+    }
+    if (quote) {  // inside '...' ('' is a quote, which toggles twice) or "..." (with \ escapes)
+      if (quote == '"' && c == '\\')
+        ++i;
+      else if (c == quote)
+        quote = 0;
+      continue;
+    }
+    if (c == ' ' || c == '\t' || c == '\r') continue;
+    if (c == '#' && (i == 0 || std::isspace(static_cast<unsigned char>(text[i - 1])))) {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;  // a comment, to the line's end
+      continue;
+    }
+    const bool next_blank =
+        i + 1 >= text.size() || std::isspace(static_cast<unsigned char>(text[i + 1]));
+    if (c == ',' && value_start && depth == 0)
+      throw ScenarioError(file + ":" + std::to_string(line) +
+                          ": a ',' outside [ ] or { } cannot start a value; quote the value "
+                          "('...') or remove the comma");
+    if (value_start && (c == '\'' || c == '"')) {
+      quote = c;
+      value_start = false;
+    } else if (c == '[' || c == '{') {
+      ++depth;
+      value_start = true;
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+      value_start = false;
+    } else if (c == ',' && depth > 0) {
+      value_start = true;
+    } else if ((c == '-' || c == '?' || c == ':') && next_blank) {
+      value_start = true;
+    } else {
+      value_start = false;
+    }
+  }
+}
+
+}  // namespace
+
 YAML::Node parse_yaml_document(const std::string& text, const std::string& file) {
+  refuse_stray_commas(text, file);
   std::vector<YAML::Node> docs;
   try {
     docs = YAML::LoadAll(text);

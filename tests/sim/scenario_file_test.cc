@@ -150,6 +150,30 @@ TEST(ScenarioFile, AnUnknownPresetNamesTheFileLineAndThePresets) {
   }
 }
 
+// The YAML parser never returns on a ',' that starts a value outside [ ] and { } (a fuzzer
+// finding); such a comma is one clear error by line, and commas elsewhere are left alone.
+TEST(ScenarioFile, AStrayCommaIsAnErrorNotAParserThatNeverReturns) {
+  for (const std::string& text :
+       {std::string(","), std::string("- a\n,\n"), std::string("# c\n,"), std::string("---\n,"),
+        std::string(",  r\xff\xff\xff\x01\xe2\n%  rocks: {ranlo ")}) {
+    const std::string p = write("comma.yaml", text);
+    EXPECT_NE(error_of(p).find("cannot start a value"), std::string::npos) << text;
+  }
+  EXPECT_EQ(error_of(write("comma_line.yaml", "seed: 1\n  ,\n")).find(testing::TempDir()), 0u);
+  EXPECT_NE(error_of(write("comma_line.yaml", "seed: 1\n  ,\n")).find("comma_line.yaml:2:"),
+            std::string::npos);
+  const std::string ok =
+      write("commas.yaml",
+            "# a comment, with a comma\nname: 'a, b'\nworld:\n  rocks:\n    explicit:\n"
+            "      - {x_m: 1, y_m: 2}\n      - {x_m: 3,\n         y_m: 4}\n");
+  EXPECT_EQ(error_of(ok), "");
+  const WorldScenario s = read_scenario<WorldScenario>(load_layered(ok, {}), ok);
+  EXPECT_EQ(s.name, "a, b");
+  EXPECT_EQ(s.world.rocks.explicit_rocks.size(), 2u);
+  EXPECT_EQ(error_of(write("plain.yaml", "name: a,b\n")), "");
+  EXPECT_EQ(error_of(write("dq.yaml", "name: \"x\\\", y\"\n")), "");
+}
+
 TEST(ScenarioFile, AliasesThatExpandExponentiallyAreRefusedNotWalked) {
   // ten levels of ten aliases each: 10^10 nodes once expanded, a few hundred bytes of text
   std::vector<std::string> levels = {"a0: &a0 [x, x, x, x, x, x, x, x, x, x]"};
