@@ -18,6 +18,7 @@
 #include "tools/episode_runner.h"
 #include "tools/input_error.h"
 #include "tools/output_file.h"
+#include "tools/regress_baseline.h"
 #include "tools/regress_report.h"
 #include "tools/scenario_io.h"
 #include "tools/stats.h"
@@ -42,34 +43,6 @@ struct RegressOptions {
   std::string launcher;  // a command each episode runs under
 };
 
-// One test of a rate against a bound.
-struct RateTest {
-  std::string what;  // e.g. "success_rate >= 0.6"
-  double measured = 0, p_value = 1;
-  bool pass = true;
-};
-
-struct Case {
-  std::string file, name;
-  sim::ExpectParams expect;
-  std::vector<int> seeds;                // empty: one episode at the scenario's seed
-  std::vector<nlohmann::json> episodes;  // per seed: seed, outcome, cause, metrics (, score)
-  std::vector<RateTest> tests;
-  std::string error;                          // an episode that did not finish (crash, hang, error)
-  std::vector<std::string> against_baseline;  // what failed against the baseline
-  int successes = 0, collisions = 0, false_alarms = 0;
-  double distance_m = 0, wall_s = 0;
-  bool pass = false;
-};
-
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
-
-// Per-frame hashes of an episode: each frame's trajectory row and perception line (the decision
-// and everything the navigator saw), 8 hex digits a frame, in frame order; empty without files.
 std::string frame_hashes(const fs::path& dir) {
   std::ifstream traj(dir / "trajectory.csv"), perc(dir / "perception.jsonl");
   std::string row, line, out;
@@ -172,87 +145,6 @@ void write_junit(const std::string& path, const std::vector<Case>& cases, int fa
   }
   x << "</testsuite></testsuites>\n";
   write_file(path, x.str());
-}
-
-// What a baseline keeps of a suite's run: per scenario its counts and, per seed, the outcome
-// and the per-frame hashes.
-nlohmann::json baseline_json(const std::vector<Case>& cases) {
-  nlohmann::json b = {{"format", "roverloop-baseline-1"}, {"scenarios", nlohmann::json::object()}};
-  for (const Case& c : cases) {
-    nlohmann::json eps = nlohmann::json::object();
-    // frame hashes only for the gate's seeds: --exact compares those; the rest are counts
-    const std::vector<int> gate = sim::expected_seeds(c.expect);
-    for (const auto& e : c.episodes) {
-      const int seed = e["seed"].get<int>();
-      nlohmann::json& ep = eps[std::to_string(seed)] = {{"outcome", e["outcome"]}};
-      if (gate.empty() || std::find(gate.begin(), gate.end(), seed) != gate.end())
-        ep["frames_hash"] = e["frames_hash"];
-    }
-    b["scenarios"][c.name] = {{"episodes_run", c.episodes.size()}, {"successes", c.successes},
-                              {"collisions", c.collisions},        {"false_alarms", c.false_alarms},
-                              {"distance_m", c.distance_m},        {"episodes", eps}};
-  }
-  return b;
-}
-
-// Compares each case with the baseline: a significant drop of its success rate fails it (one-
-// sided Fisher exact test at its level); with --exact, any episode whose frames differ fails it,
-// naming the first differing frame. Improvements are listed.
-nlohmann::json read_baseline(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read the baseline (make one with --save-baseline)");
-  nlohmann::json b;
-  try {
-    b = nlohmann::json::parse(in);
-  } catch (const std::exception& e) {
-    throw InputError(path + ": not a baseline file (" + e.what() + ")");
-  }
-  if (b.value("format", "") != "roverloop-baseline-1")
-    throw InputError(path + ": not a roverloop baseline (format roverloop-baseline-1)");
-  return b;
-}
-
-void compare_with_baseline(const RegressOptions& o, const nlohmann::json& b,
-                           std::vector<Case>& cases) {
-  std::printf("\nagainst the baseline %s:\n", o.baseline.c_str());
-  for (Case& c : cases) {
-    if (!b["scenarios"].contains(c.name)) {
-      std::printf("  %-16s new (not in the baseline)\n", c.name.c_str());
-      continue;
-    }
-    const nlohmann::json& s = b["scenarios"][c.name];
-    const int bk = s["successes"], bn = static_cast<int>(s["episodes_run"].get<size_t>());
-    const int k = c.successes, n = static_cast<int>(c.episodes.size());
-    const double p = p_drop_fisher(bk, bn, k, n), p_up = p_drop_fisher(n - k, n, bn - bk, bn);
-    std::string verdict = "same";
-    if (p < c.expect.level) {
-      verdict = "DROP";
-      c.pass = false;
-      c.tests.push_back(
-          {"success_rate not below the baseline " + std::to_string(bk) + "/" + std::to_string(bn),
-           n ? double(k) / n : 0.0, p, false});
-    } else if (p_up < c.expect.level) {
-      verdict = "improved";
-    }
-    std::printf("  %-16s success %d/%d, baseline %d/%d: %s (p %.3f)\n", c.name.c_str(), k, n, bk,
-                bn, verdict.c_str(), verdict == "improved" ? p_up : p);
-    if (!o.exact) continue;
-    for (const auto& e : c.episodes) {
-      const std::string seed = std::to_string(e["seed"].get<int>());
-      if (!s["episodes"].contains(seed) || !s["episodes"][seed].contains("frames_hash")) continue;
-      const std::string a = s["episodes"][seed]["frames_hash"], h = e["frames_hash"];
-      if (a == h) continue;
-      size_t f = 0;
-      while (8 * f + 8 <= std::min(a.size(), h.size()) && a.compare(8 * f, 8, h, 8 * f, 8) == 0)
-        ++f;
-      const std::string what = "seed " + seed + ": first differing frame " + std::to_string(f) +
-                               " (baseline " + std::to_string(a.size() / 8) + " frames, now " +
-                               std::to_string(h.size() / 8) + ")";
-      std::printf("  %-16s NOT EXACT, %s\n", c.name.c_str(), what.c_str());
-      c.pass = false;
-      c.against_baseline.push_back("not exact, " + what);
-    }
-  }
 }
 
 // Every file is loaded first: a broken scenario stops the suite before anything runs.
@@ -399,7 +291,7 @@ int run_regress(const RegressOptions& o) {
   fs::create_directories(o.out, ec);
   if (ec) throw InputError(o.out + ": cannot create the output folder");
   run_cases(o, cases);
-  if (!o.baseline.empty()) compare_with_baseline(o, baseline, cases);
+  if (!o.baseline.empty()) compare_with_baseline(o.baseline, o.exact, baseline, cases);
   const int failed = print_table(cases);
   const nlohmann::json j = results_json(cases);
   write_json((fs::path(o.out) / "regress.json").string(), j);

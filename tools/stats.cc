@@ -59,4 +59,10 @@ double p_drop_fisher(int base_k, int base_n, int now_k, int now_n) {
   return std::min(1.0, sum);
 }
 
+double p_rise_poisson(int base_k, double base_exposure, int now_k, double now_exposure) {
+  if (now_k <= 0 || base_exposure <= 0 || now_exposure <= 0) return 1.0;
+  const double share = now_exposure / (base_exposure + now_exposure);
+  return 1 - binomial_cdf(now_k - 1, base_k + now_k, share);
+}
+
 }  // namespace roverloop

@@ -26,4 +26,10 @@ double p_count_above_max(int events, double exposure, double max_rate);
 // `now_n` successes or fewer when `base_k` of `base_n` succeeded before and both share a rate.
 double p_drop_fisher(int base_k, int base_n, int now_k, int now_n);
 
+// One-sided exact test of a rise of an event rate (e.g. false alarms per distance): with
+// `base_k` events over `base_exposure` before and `now_k` over `now_exposure` now, and one rate
+// for both, `now_k` given the total is Binomial(base_k + now_k, now / (base + now) exposure);
+// returns P(X >= now_k).
+double p_rise_poisson(int base_k, double base_exposure, int now_k, double now_exposure);
+
 }  // namespace roverloop

@@ -151,6 +151,25 @@ TEST(RegressCli, ExactAgainstABaselineNamesTheFirstDifferingFrame) {
   EXPECT_EQ(bad, 2) << bad_text;
 }
 
+// False alarms per distance are compared with the baseline's too: the paper's navigator turns
+// away from nothing on the open plain, where the robust one does not.
+TEST(RegressCli, ARiseOfFalseAlarmsAgainstTheBaselineFailsTheSuite) {
+  const fs::path dir = fresh_dir("regress_false_alarms");
+  fs::create_directories(dir / "suite");
+  std::ofstream(dir / "suite" / "plain.yaml")
+      << on_shipped("open_plain", "limits: {max_time_s: 12}\n" +
+                                      expect_only("seeds: 0..1, false_alarms_per_10m: {max: 100}"));
+  const std::string suite = "regress " + (dir / "suite").string() + " --jobs 2 --out ";
+  const std::string base = (dir / "baseline.json").string();
+  auto [saved, saved_text] = run(suite + (dir / "a").string() + " --save-baseline " + base);
+  ASSERT_EQ(saved, 0) << saved_text;
+  auto [rose, rose_text] =
+      run(suite + (dir / "b").string() + " --baseline " + base + " --set nav.preset=paper");
+  EXPECT_EQ(rose, 1) << rose_text;
+  EXPECT_NE(rose_text.find("ROSE"), std::string::npos) << rose_text;
+  EXPECT_NE(rose_text.find("not above the baseline's"), std::string::npos) << rose_text;
+}
+
 // The report in a real browser (Debian's headless Chromium): the page loads, shows every
 // scenario with its rate, and each of its links resolves to a file.
 TEST(RegressCli, TheHtmlReportLoadsInABrowserShowsEveryScenarioAndItsLinksResolve) {

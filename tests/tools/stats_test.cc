@@ -37,6 +37,16 @@ TEST(Stats, FisherDropTest) {
   EXPECT_GT(p_drop_fisher(7, 8, 6, 8), 0.05);        // one fewer is noise
 }
 
+TEST(Stats, PoissonRiseTest) {
+  // the same rate on twice the distance: no rise
+  EXPECT_GT(roverloop::p_rise_poisson(10, 100, 20, 200), 0.4);
+  // 2 events in 100 m before, 12 in 100 m now: P(X >= 12 | 14, 1/2) = 106 / 2^14
+  EXPECT_NEAR(roverloop::p_rise_poisson(2, 100, 12, 100), 106.0 / 16384, 1e-9);
+  // fewer events now than before: nothing rose
+  EXPECT_GT(roverloop::p_rise_poisson(12, 100, 2, 100), 0.99);
+  EXPECT_EQ(roverloop::p_rise_poisson(5, 100, 0, 100), 1.0);
+}
+
 TEST(Stats, WilsonInterval) {
   const Wilson w = wilson_interval(8, 10);
   EXPECT_NEAR(w.low, 0.490, 0.001);
