@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <sstream>
 
@@ -15,6 +16,17 @@ void check(const Scenario& s, bool episode) {
   config::check_ranges(s.goal, "goal");
   config::check_ranges(s.limits, "limits");
   config::check_ranges(s.loop, "loop");
+  if (const double mb = estimated_memory_mb(s); mb > s.limits.memory_mb) {
+    const double side = s.world.terrain.size_m / s.world.terrain.spacing_m + 1;
+    char what[320];
+    std::snprintf(what, sizeof what,
+                  "world.terrain: %g m at %g m spacing is %.1f million height cells; an episode "
+                  "would need about %.0f MB (docs/measured.md), over limits.memory_mb = %g: use "
+                  "a smaller size_m or a coarser spacing_m, or raise limits.memory_mb",
+                  s.world.terrain.size_m, s.world.terrain.spacing_m, side * side / 1e6, mb,
+                  s.limits.memory_mb);
+    throw std::invalid_argument(what);
+  }
   if (!episode) return;
   const std::string& k = s.goal.kind;
   if (k.empty())
@@ -68,6 +80,13 @@ void check(const Scenario& s, bool episode) {
                                   "' is not an outcome: success, collision, timeout, stuck, "
                                   "tipped, target_lost, stopped_short or sim_error");
   }
+}
+
+double estimated_memory_mb(const Scenario& s) {
+  // peak RSS of 1 s episodes of open_plain at 30, 60 and 120 m (0.1 m): 293, 398 and 739 MB
+  constexpr double kBaseMb = 280, kBytesPerCell = 320;
+  const double side = s.world.terrain.size_m / s.world.terrain.spacing_m + 1;
+  return kBaseMb + side * side * kBytesPerCell / (1 << 20);
 }
 
 std::vector<std::string> expected_outcomes(const ExpectParams& e) {

@@ -49,6 +49,8 @@ struct LimitsParams {
                                  // rover's ground clearance (rover.clearance_m)
   double rest_speed_mps = 0.02;  // the rover is at rest under this speed ...
   double rest_time_s = 1.0;      // ... for this long (stop and target goals)
+  double memory_mb = 4096;       // a scenario whose estimated memory (estimated_memory_mb) is
+                                 // larger is refused before anything is built
 };
 template <class V>
 void visit_fields(LimitsParams& p, V& v) {
@@ -58,6 +60,8 @@ void visit_fields(LimitsParams& p, V& v) {
   v.field({"rest_speed_mps", 0.001, 1, "m/s", "speed under which the rover is at rest"},
           p.rest_speed_mps);
   v.field({"rest_time_s", 0, 60, "s", "time at rest that counts as stopped"}, p.rest_time_s);
+  v.field({"memory_mb", 256, 1e7, "MB", "refuse a world estimated to need more memory"},
+          p.memory_mb);
 }
 
 // The loop's timing and the track controller.
@@ -163,6 +167,9 @@ bool outcome_expected(const ExpectParams& e, const std::string& outcome);
 std::vector<int> expected_seeds(const ExpectParams& e);
 // The seeds a baseline of the scenario holds: `baseline_seeds`, or else `seeds`.
 std::vector<int> baseline_seeds(const ExpectParams& e);
+// The peak memory an episode of the scenario is estimated to need, MB: a base plus a cost per
+// terrain height cell (physics, render mesh, LOD), measured (docs/measured.md).
+double estimated_memory_mb(const Scenario& s);
 // Whether any rate bound is set.
 bool has_rate_bounds(const ExpectParams& e);
 

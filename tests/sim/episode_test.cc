@@ -144,6 +144,22 @@ TEST(Episode, AnEpisodeScenarioNeedsAGoalAndKnownExpectations) {
   EXPECT_THROW(check(s, true), std::invalid_argument);
 }
 
+TEST(Episode, AWorldTooBigForItsMemoryLimitIsRefusedWithTheNumbers) {
+  Scenario s = load("open_plain");
+  EXPECT_LT(estimated_memory_mb(s), 500);  // 20 m at 0.1 m: 40 000 cells
+  s.world.terrain.size_m = 500;            // 25 million cells: ~8 GB
+  try {
+    check(s, true);
+    FAIL() << "a 500 m terrain at 0.1 m must be refused under 4096 MB";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("25.0 million height cells"), std::string::npos) << what;
+    EXPECT_NE(what.find("limits.memory_mb = 4096"), std::string::npos) << what;
+  }
+  s.limits.memory_mb = 16000;
+  EXPECT_NO_THROW(check(s, true));
+}
+
 TEST(Episode, FootprintGapIsTheDistanceFromTheRectangleToTheRockEdge) {
   RoverParams r;  // 0.40 long, 0.28 gauge + 0.05 track: half width 0.165
   Rock rock;

@@ -60,7 +60,8 @@ std::string failing_launcher(const fs::path& d, const std::map<int, std::string>
     if (how == "crash") f << "kill -ABRT $$ ;;\n";
     if (how == "hang") f << "exec sleep 100000 ;;\n";
     if (how == "blowup")
-      f << "exec \"$@\" --set world.terrain.size_m=500 --set world.terrain.spacing_m=0.02 ;;\n";
+      f << "exec \"$@\" --set world.terrain.size_m=500 --set world.terrain.spacing_m=0.02 "
+           "--set limits.memory_mb=1e6 ;;\n";
   }
   f << "esac\nexec \"$@\"\n";
   f.close();
