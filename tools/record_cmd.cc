@@ -98,11 +98,27 @@ struct Sequence {
 
 // What a recording writes into its folder (meta.json first: it says whether the rest is whole),
 // and the folders of the sequences of --vary and --seeds.
-const std::vector<std::string> kRecordOutputs = {
-    "meta.json",         "frames",    "rgb",        "gray",           "depth",       "depth_npy",
-    "instances",         "flow",      "flow_valid", "poses.txt",      "foe_ttc.csv", "camera.yaml",
-    "contact_sheet.png", "video.mp4", "video.avi",  "trajectory.csv", "rocks.csv",   "index.json",
-    "index.csv"};
+const std::vector<std::string> kRecordOutputs = {"meta.json",
+                                                 "frames",
+                                                 "rgb",
+                                                 "gray",
+                                                 "depth",
+                                                 "depth_npy",
+                                                 "instances",
+                                                 "flow",
+                                                 "flow_valid",
+                                                 "poses.txt",
+                                                 "foe_ttc.csv",
+                                                 "camera.yaml",
+                                                 "contact_sheet.png",
+                                                 "video.mp4",
+                                                 "video.avi",
+                                                 "video.part.mp4",
+                                                 "video.part.avi",
+                                                 "trajectory.csv",
+                                                 "rocks.csv",
+                                                 "index.json",
+                                                 "index.csv"};
 const char* const kSequenceFolders = "seq_[0-9]{4}";
 
 // What each file of a sequence holds, in words, for meta.json.

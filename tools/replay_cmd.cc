@@ -128,7 +128,8 @@ int run_replay(const ReplayOptions& o) {
 
   fs::create_directories(o.out);
   // an earlier replay's log, video or overlay frames would pass for this one's
-  remove_earlier_outputs(o.out, {"perception.jsonl", "overlay.mp4", "overlay.avi", "overlay"});
+  remove_earlier_outputs(o.out, {"perception.jsonl", "overlay.mp4", "overlay.avi",
+                                 "overlay.part.mp4", "overlay.part.avi", "overlay"});
   if (o.frames_png) fs::create_directories(fs::path(o.out) / "overlay");
   const fs::path log_path = fs::path(o.out) / "perception.jsonl";
   OutputFile log(log_path.string());

@@ -64,9 +64,9 @@ std::string prepare_output(const RunOptions& o, const sim::Scenario& sc) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw InputError(out + ": cannot create the output folder (" + ec.message() + ")");
-  const int removed =
-      remove_earlier_outputs(out, {"summary.json", "trajectory.csv", "perception.jsonl", "map.png",
-                                   "overlay.mp4", "overlay.avi"});
+  const int removed = remove_earlier_outputs(
+      out, {"summary.json", "trajectory.csv", "perception.jsonl", "map.png", "overlay.mp4",
+            "overlay.avi", "overlay.part.mp4", "overlay.part.avi"});
   if (removed && !o.quiet)
     std::fprintf(stderr, "run: removed %d file(s) of an earlier run from %s\n", removed,
                  out.c_str());

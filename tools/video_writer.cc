@@ -1,8 +1,16 @@
 #include "tools/video_writer.h"
 
+#include <cstdio>
+#include <filesystem>
+
 #include "tools/input_error.h"
 
 namespace roverloop {
+
+std::string partial_name(const std::string& path) {
+  const std::filesystem::path p(path);
+  return (p.parent_path() / (p.stem().string() + ".part" + p.extension().string())).string();
+}
 
 void VideoWriter::write(const cv::Mat& bgr) {
   if (!w_.isOpened()) {
@@ -16,11 +24,13 @@ void VideoWriter::write(const cv::Mat& bgr) {
       std::string path = path_;
       if (std::string(t.ext) == ".avi" && path.size() > 4)
         path = path.substr(0, path.size() - 4) + t.ext;
-      if (w_.open(path, cv::CAP_FFMPEG,
+      const std::string part = partial_name(path);
+      if (w_.open(part, cv::CAP_FFMPEG,
                   cv::VideoWriter::fourcc(t.fourcc[0], t.fourcc[1], t.fourcc[2], t.fourcc[3]), fps_,
                   bgr.size(), true)) {
         codec_ = t.name;
         path_ = path;
+        part_ = part;
         break;
       }
     }
@@ -30,6 +40,18 @@ void VideoWriter::write(const cv::Mat& bgr) {
   ++frames_;
 }
 
-void VideoWriter::close() { w_.release(); }
+void VideoWriter::close() {
+  if (!w_.isOpened()) return;
+  w_.release();
+  std::error_code ec;
+  std::filesystem::rename(part_, path_, ec);
+  if (ec) throw InputError(path_ + ": cannot finish the video (" + ec.message() + ")");
+}
+
+VideoWriter::~VideoWriter() {
+  if (!w_.isOpened()) return;
+  w_.release();
+  std::remove(part_.c_str());
+}
 
 }  // namespace roverloop

@@ -142,4 +142,15 @@ TEST(ReplayCli, BadInputGetsOneClearMessage) {
   expect_error("replay " + seq.string() + " --fps 0" + o, "--fps must be greater than 0");
 }
 
+// A replay that fails on its third image leaves no log and no video that could pass for whole.
+TEST(ReplayCli, AFailureHalfwayLeavesNoOutputThatLooksWhole) {
+  const fs::path seq = write_sequence("halfway_in", 5);
+  std::ofstream(seq / "img_002.png", std::ios::trunc) << "not a png";
+  const fs::path out = fresh_dir("halfway_out");
+  const CliRun r = run("replay " + seq.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("img_002.png: cannot read this image"), std::string::npos) << r.output;
+  for (const auto& e : fs::directory_iterator(out)) ADD_FAILURE() << "left behind: " << e.path();
+}
+
 }  // namespace
