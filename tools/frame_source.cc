@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <initializer_list>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -27,6 +29,26 @@ bool is_image(const fs::path& p) {
   for (const char* x : {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm", ".webp"})
     if (e == x) return true;
   return false;
+}
+
+// Whether the file starts as a PNG, JPEG, BMP, TIFF or PNM does. Only these go to cv::imread:
+// some of its other decoders (DICOM through GDCM) abort the process on a malformed file instead
+// of refusing it (a fuzzer finding).
+bool known_image_signature(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  unsigned char h[8] = {};
+  in.read(reinterpret_cast<char*>(h), sizeof h);
+  const std::streamsize n = in.gcount();
+  auto is = [&](std::initializer_list<unsigned char> sig) {
+    if (n < static_cast<std::streamsize>(sig.size())) return false;
+    size_t k = 0;
+    for (unsigned char c : sig)
+      if (h[k++] != c) return false;
+    return true;
+  };
+  return is({0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'}) || is({0xff, 0xd8, 0xff}) ||
+         is({'B', 'M'}) || is({'I', 'I', '*', 0}) || is({'M', 'M', 0, '*'}) ||
+         (n >= 2 && h[0] == 'P' && h[1] >= '1' && h[1] <= '6');
 }
 
 class ImageListSource : public FrameSource {
@@ -59,6 +81,10 @@ class ImageListSource : public FrameSource {
 
  private:
   cv::Mat read(size_t i) const {
+    if (!known_image_signature(files_[i]))
+      throw InputError(files_[i].string() +
+                       ": cannot read this image (its first bytes are not those of a PNG, JPEG, "
+                       "BMP, TIFF or PGM file); give PNG, JPEG, BMP, TIFF or PGM files");
     cv::Mat img = cv::imread(files_[i].string(), cv::IMREAD_COLOR);
     if (img.empty())
       throw InputError(files_[i].string() +

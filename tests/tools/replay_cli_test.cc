@@ -140,6 +140,12 @@ TEST(ReplayCli, BadInputGetsOneClearMessage) {
   expect_error("replay " + (bad / "junk.png").string() + " " + (seq / "img_000.png").string() + o,
                "cannot read this image");
   expect_error("replay " + seq.string() + " --fps 0" + o, "--fps must be greater than 0");
+  // a file that OpenCV would hand to its DICOM decoder, which aborts on it: refused by its bytes
+  fs::copy_file(
+      std::string(ROVERLOOP_SOURCE_DIR) + "/tests/fuzz/regressions/fuzz_frames/dicom-decoder-abort",
+      bad / "dicom.png", fs::copy_options::overwrite_existing);
+  expect_error("replay " + (bad / "dicom.png").string() + " " + (seq / "img_000.png").string() + o,
+               "its first bytes are not those of a PNG");
 }
 
 // A replay that fails on its third image leaves no log and no video that could pass for whole.
