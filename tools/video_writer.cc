@@ -1,7 +1,6 @@
 #include "tools/video_writer.h"
 
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 
 #include "tools/input_error.h"
@@ -15,9 +14,6 @@ std::string partial_name(const std::string& path) {
 
 void VideoWriter::write(const cv::Mat& bgr) {
   if (!w_.isOpened()) {
-    // one encoder thread: with several, x264 writes other bytes for the same frames (unless the
-    // user asked for other options)
-    setenv("OPENCV_FFMPEG_WRITER_OPTIONS", "threads;1", 0);
     struct Try {
       const char* fourcc;
       const char* name;

@@ -221,24 +221,4 @@ TEST(RecordCli, VaryAndSeedsWriteOneSequencePerCombinationWithAnIndex) {
   EXPECT_FALSE(fs::exists(bad));
 }
 
-std::string bytes_of(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
-}
-
-// The video is as deterministic as the frames: two identical recordings, identical bytes.
-TEST(RecordCli, TwoIdenticalRecordingsWriteTheSameVideoBytes) {
-  std::string video[2];
-  for (int i = 0; i < 2; ++i) {
-    const fs::path d =
-        fs::path(testing::TempDir()) / ("roverloop_record_same_" + std::to_string(i));
-    fs::remove_all(d);
-    auto [st, out] = run("record " + kScenarios + "rock_ahead.yaml --frames 8 --out " + d.string());
-    ASSERT_EQ(st, 0) << out;
-    video[i] = bytes_of(d / "video.mp4");
-  }
-  ASSERT_GT(video[0].size(), 1000u);
-  EXPECT_TRUE(video[0] == video[1]) << "the encoder's threads make the bytes differ";
-}
-
 }  // namespace
