@@ -26,6 +26,14 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# Debian's python3 (its NumPy, OpenCV and pytest), not another interpreter earlier on PATH
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development)
+find_package(pybind11 2.6 CONFIG REQUIRED)
+# static libraries that end up in the Python module are compiled position-independent
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 # Options for every target of ours: warnings as errors, and no floating-point contraction
 # (FMA changes Bullet trajectories within ~30 steps, docs/measured.md section 2), no -ffast-math.
@@ -47,6 +55,9 @@ add_subdirectory(config)
 add_subdirectory(nav)
 add_subdirectory(sim)
 add_subdirectory(tools)
+if(NOT ROVERLOOP_SANITIZE AND NOT ROVERLOOP_FUZZERS)  # a Python module under ASan needs a
+  add_subdirectory(python)                             # sanitized interpreter
+endif()
 
 if(ROVERLOOP_TESTS)
   enable_testing()

@@ -43,8 +43,13 @@ void check(const Scenario& s, bool episode) {
                                   std::to_string(rocks.size()) + " (world.rocks.explicit)");
   }
   const DriveParams& dr = s.drive;
-  if (dr.mode != "navigator" && dr.mode != "script")
-    throw std::invalid_argument("drive.mode = " + dr.mode + " is not a mode: navigator or script");
+  if (dr.mode != "navigator" && dr.mode != "script" && dr.mode != "python")
+    throw std::invalid_argument("drive.mode = " + dr.mode +
+                                " is not a mode: navigator, script or python");
+  if (dr.mode == "python" && dr.python.find(':') == std::string::npos)
+    throw std::invalid_argument(
+        "drive.mode = python needs drive.python: 'module:function', "
+        "e.g. 'darker_half:policy' (examples/darker_half.py)");
   if (dr.mode == "script" && dr.script.empty())
     throw std::invalid_argument("drive.mode = script needs drive.script commands");
   for (size_t i = 1; i < dr.script.size(); ++i)
@@ -165,54 +170,17 @@ Eigen::Vector3d euler_deg(const Eigen::Isometry3d& X) {  // yaw, pitch, roll (z-
 
 }  // namespace
 
-EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
-                          const std::function<void(double)>& progress, Renderer::Outputs outputs) {
-  check(s, true);
-  const auto wall0 = Clock::now();
-  EpisodeResult res;
-  World world(s);
-  Renderer camera(s.camera, world, derive_seed(static_cast<uint64_t>(s.seed), "camera"));
-  res.gl_info = camera.gl_info();
-  nav::NavParams np = s.nav;
-  {  // in the loop the navigator assumes the simulated camera: its intrinsics and height
-    const Intrinsics& K = camera.intrinsics();
-    np.camera.fx_px = K.fx;
-    np.camera.fy_px = K.fy;
-    np.camera.cx_px = K.cx;
-    np.camera.cy_px = K.cy;
-    const Eigen::Vector3d c = (world.rover().X_WB * camera_in_body(s.camera)).translation();
-    np.camera.height_m = std::max(0.01, c.z() - world.terrain().height(c.x(), c.y()));
-    np.camera.tilt_deg = s.camera.tilt_deg;
-    np.camera.lever_m = s.camera.mount_x_m;  // the body frame's origin is the turning centre
-  }
-  nav::Navigator navigator(np);
-  const RoverParams& rp = s.rover;
-  const double hazard = s.limits.hazard_height_m > 0 ? s.limits.hazard_height_m : rp.clearance_m;
-  const Eigen::Isometry3d X_BC = camera_in_body(s.camera);
-  const double rate = s.physics.rate_hz;
-  const int64_t max_ticks = static_cast<int64_t>(std::llround(s.limits.max_time_s * rate));
-  const int64_t latency = static_cast<int64_t>(std::llround(s.loop.nav_latency_s * rate));
-  const int64_t rest_ticks = static_cast<int64_t>(std::llround(s.limits.rest_time_s * rate));
-  std::vector<const Rock*> hazards;
-  for (const Rock& r : world.rocks())
-    if (r.height_m > hazard) hazards.push_back(&r);
-
-  // target goal: the rock's top, projected into the first frame, is the operator's click
-  const Rock* target = s.goal.kind == "target" ? &world.rocks()[s.goal.target_rock - 1] : nullptr;
-  Eigen::Isometry3d X_WC = world.rover().X_WB * X_BC;
-  if (target) {
-    const Eigen::Vector3d pc =
-        X_WC.inverse() * (target->base + Eigen::Vector3d(0, 0, 0.5 * target->height_m));
-    const Eigen::Vector2d q = camera.intrinsics().project(pc);
-    if (pc.z() <= 0 || q.x() < 0 || q.y() < 0 || q.x() > s.camera.width_px - 1 ||
-        q.y() > s.camera.height_px - 1) {
-      res.outcome = "target_lost";
-      res.cause = "the target rock is not in the first frame";
-      return res;
-    }
-    navigator.set_target(cv::Point2f(static_cast<float>(q.x()), static_cast<float>(q.y())));
-  }
-
+// The loop's state between frames: the world, the camera and what the outcomes need.
+struct Episode::Loop {
+  Loop(const Scenario& s, Renderer::Outputs o)
+      : wall0(Clock::now()),
+        world(s),
+        camera(s.camera, world, derive_seed(static_cast<uint64_t>(s.seed), "camera")),
+        outputs(o) {}
+  Clock::time_point wall0;  // before the world is built: set-up counts in the wall time
+  World world;
+  Renderer camera;
+  Renderer::Outputs outputs;
   struct Pending {
     int64_t apply_tick;
     nav::Command command;
@@ -220,180 +188,288 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
   std::deque<Pending> pending;
   nav::Command command{};  // held between decisions
   nav::Behaviour last_behaviour = nav::Behaviour::kCruise;
-  CameraImage image;
-  const bool scripted = s.drive.mode == "script";
   size_t next_script = 0;
-  Eigen::Isometry3d prev_X_WC = X_WC;
-  double prev_frame_t = 0, prev_odo_m = 0;
-  int64_t frame = 0, next_frame_tick = 0, rest_since = -1;
-  const Eigen::Vector2d start_xy = world.rover().X_WB.translation().head<2>();
-  Eigen::Vector2d last_xy = start_xy;
-  double min_gap = std::numeric_limits<double>::infinity();
+  Eigen::Isometry3d X_BC, prev_X_WC;
+  double prev_frame_t = 0, prev_odo_m = 0, hazard = 0, min_gap = 0;
+  int64_t tick = 0, next_frame_tick = 0, rest_since = -1, max_ticks = 0, latency = 0,
+          rest_ticks = 0;
+  Eigen::Vector2d start_xy, last_xy;
+  std::vector<const Rock*> hazards;
+  const Rock* target = nullptr;
   bool nav_stopped = false, target_reached = false;
-  double t_physics = 0, t_render = 0, t_nav = 0;
-  auto finish = [&](const char* outcome, std::string cause) {
-    res.outcome = outcome;
-    res.cause = std::move(cause);
-  };
+  double t_physics = 0, t_render = 0;
+};
 
-  for (int64_t tick = 0; res.outcome.empty(); ++tick) {
-    const RoverState& st = world.rover();
-    const double t = world.time_s();
-    if (scripted) {  // the script drives; the navigator still sees and logs every frame
-      while (next_script < s.drive.script.size() && s.drive.script[next_script].t_s <= t) {
-        command = {s.drive.script[next_script].forward, s.drive.script[next_script].turn};
-        ++next_script;
-      }
+Episode::Episode(const Scenario& s, Renderer::Outputs outputs) : s_(s) {
+  check(s_, true);
+  loop_ = std::make_unique<Loop>(s_, outputs);
+  Loop& L = *loop_;
+  res_.gl_info = L.camera.gl_info();
+  nav_params_ = s_.nav;
+  const World& world = L.world;
+  L.X_BC = camera_in_body(s_.camera);
+  {  // in the loop the navigator assumes the simulated camera: its intrinsics and height
+    const Intrinsics& K = L.camera.intrinsics();
+    auto& c = nav_params_.camera;
+    c.fx_px = K.fx;
+    c.fy_px = K.fy;
+    c.cx_px = K.cx;
+    c.cy_px = K.cy;
+    const Eigen::Vector3d p = (world.rover().X_WB * L.X_BC).translation();
+    c.height_m = std::max(0.01, p.z() - world.terrain().height(p.x(), p.y()));
+    c.tilt_deg = s_.camera.tilt_deg;
+    c.lever_m = s_.camera.mount_x_m;  // the body frame's origin is the turning centre
+  }
+  const RoverParams& rp = s_.rover;
+  L.hazard = s_.limits.hazard_height_m > 0 ? s_.limits.hazard_height_m : rp.clearance_m;
+  const double rate = s_.physics.rate_hz;
+  L.max_ticks = static_cast<int64_t>(std::llround(s_.limits.max_time_s * rate));
+  L.latency = static_cast<int64_t>(std::llround(s_.loop.nav_latency_s * rate));
+  L.rest_ticks = static_cast<int64_t>(std::llround(s_.limits.rest_time_s * rate));
+  for (const Rock& r : world.rocks())
+    if (r.height_m > L.hazard) L.hazards.push_back(&r);
+  L.min_gap = std::numeric_limits<double>::infinity();
+  L.start_xy = L.last_xy = world.rover().X_WB.translation().head<2>();
+  X_WC_ = L.prev_X_WC = world.rover().X_WB * L.X_BC;
+
+  // target goal: the rock's top, projected into the first frame, is the operator's click
+  if (s_.goal.kind == "target") {
+    L.target = &world.rocks()[s_.goal.target_rock - 1];
+    const Eigen::Vector3d pc =
+        X_WC_.inverse() * (L.target->base + Eigen::Vector3d(0, 0, 0.5 * L.target->height_m));
+    const Eigen::Vector2d q = L.camera.intrinsics().project(pc);
+    if (pc.z() <= 0 || q.x() < 0 || q.y() < 0 || q.x() > s_.camera.width_px - 1 ||
+        q.y() > s_.camera.height_px - 1) {
+      end("target_lost", "the target rock is not in the first frame");
+      return;
     }
-    // the camera: a frame on its ticks, the navigator steps on it
-    if (tick == next_frame_tick) {
-      X_WC = st.X_WB * X_BC;
-      const auto r0 = Clock::now();
-      camera.capture(st.X_WB, image, outputs);  // motion blur over the ticks before this one
-      const auto r1 = Clock::now();
-      nav::Frame f;
-      f.gray = image.gray;
-      f.t_s = t;
-      if (frame > 0) {  // the integrating gyro: the camera's rotation since the last frame
-        const Eigen::AngleAxisd rot(prev_X_WC.linear().transpose() * X_WC.linear());
-        const Eigen::Vector3d w = rot.axis() * rot.angle() / (t - prev_frame_t);
-        f.gyro_radps = cv::Vec3d(w.x(), w.y(), w.z());
-        // wheel odometry: the belts' mean travel since the last frame (slip included)
-        f.speed_mps = 0.5 * (st.odo_left_m + st.odo_right_m - prev_odo_m) / (t - prev_frame_t);
-      }
-      prev_odo_m = st.odo_left_m + st.odo_right_m;
-      prev_X_WC = X_WC;
-      prev_frame_t = t;
-      f.heading_rad = st.yaw();
-      const nav::Decision& d = navigator.step(f);
-      const auto r2 = Clock::now();
-      t_render += seconds(r1 - r0);
-      t_nav += seconds(r2 - r1);
-      if (!scripted) pending.push_back({tick + latency, d.command});
-      if (d.behaviour == nav::Behaviour::kAvoid && last_behaviour != nav::Behaviour::kAvoid)
-        ++res.metrics.avoidance_manoeuvres;
-      last_behaviour = d.behaviour;
-      nav_stopped = d.avoid.stopped;
-      target_reached = d.target.reached;
-      if (target && d.target.designated && d.target.lost && !d.target.reached)
-        finish("target_lost", "the navigator lost the target at t = " + std::to_string(t) + " s");
-      const Eigen::Isometry3d X_BW = st.X_WB.inverse();
-      for (const Rock* r : hazards) min_gap = std::min(min_gap, footprint_gap(X_BW, rp, *r));
+    target_click_ = cv::Point2f(static_cast<float>(q.x()), static_cast<float>(q.y()));
+  }
+  follow_script();
+  capture();
+}
 
-      TrajectoryRow row;
-      row.frame = frame;
-      row.t_s = t;
-      row.x_m = st.X_WB.translation().x();
-      row.y_m = st.X_WB.translation().y();
-      row.z_m = st.X_WB.translation().z();
-      const Eigen::Vector3d e = euler_deg(st.X_WB);
-      row.yaw_deg = e[0];
-      row.pitch_deg = e[1];
-      row.roll_deg = e[2];
-      row.speed_mps = st.v_W.head<2>().norm();
-      row.cmd_forward = scripted ? command.forward : d.command.forward;
-      row.cmd_turn = scripted ? command.turn : d.command.turn;
-      row.belt_left_mps = st.belt_left_mps;
-      row.belt_right_mps = st.belt_right_mps;
-      row.behaviour = d.behaviour;
-      res.trajectory.push_back(row);
-      if (observer && !observer({world, image, d, X_WC, row, camera.intrinsics()}) &&
-          res.outcome.empty())
-        finish("timeout",
-               "the observer ended the episode after " + std::to_string(frame + 1) + " frames");
-      if (progress) progress(t);
-      ++frame;
-      next_frame_tick = static_cast<int64_t>(std::llround(frame * rate / s.camera.fps));
-      if (!res.outcome.empty()) break;
-    }
+Episode::~Episode() = default;
 
+const World& Episode::world() const { return loop_->world; }
+const Intrinsics& Episode::intrinsics() const { return loop_->camera.intrinsics(); }
+
+void Episode::follow_script() {  // the script drives; a driver still sees and logs every frame
+  Loop& L = *loop_;
+  if (s_.drive.mode != "script") return;
+  const double t = L.world.time_s();
+  while (L.next_script < s_.drive.script.size() && s_.drive.script[L.next_script].t_s <= t) {
+    L.command = {s_.drive.script[L.next_script].forward, s_.drive.script[L.next_script].turn};
+    ++L.next_script;
+  }
+}
+
+void Episode::capture() {  // the camera's frame on its tick, and the sensors that go with it
+  Loop& L = *loop_;
+  const RoverState& st = L.world.rover();
+  const double t = L.world.time_s();
+  X_WC_ = st.X_WB * L.X_BC;
+  const auto r0 = Clock::now();
+  L.camera.capture(st.X_WB, image_, L.outputs);  // motion blur over the ticks before this one
+  L.t_render += seconds(Clock::now() - r0);
+  sensors_ = nav::Frame{};
+  sensors_.gray = image_.gray;
+  sensors_.t_s = t;
+  if (frame_ > 0) {  // the integrating gyro: the camera's rotation since the last frame
+    const Eigen::AngleAxisd rot(L.prev_X_WC.linear().transpose() * X_WC_.linear());
+    const Eigen::Vector3d w = rot.axis() * rot.angle() / (t - L.prev_frame_t);
+    sensors_.gyro_radps = cv::Vec3d(w.x(), w.y(), w.z());
+    // wheel odometry: the belts' mean travel since the last frame (slip included)
+    sensors_.speed_mps =
+        0.5 * (st.odo_left_m + st.odo_right_m - L.prev_odo_m) / (t - L.prev_frame_t);
+  }
+  L.prev_odo_m = st.odo_left_m + st.odo_right_m;
+  L.prev_X_WC = X_WC_;
+  L.prev_frame_t = t;
+  sensors_.heading_rad = st.yaw();
+}
+
+const TrajectoryRow& Episode::decide(const nav::Decision& d) {
+  Loop& L = *loop_;
+  const RoverState& st = L.world.rover();
+  const double t = L.world.time_s();
+  const bool scripted = s_.drive.mode == "script";
+  if (!scripted) L.pending.push_back({L.tick + L.latency, d.command});
+  if (d.behaviour == nav::Behaviour::kAvoid && L.last_behaviour != nav::Behaviour::kAvoid)
+    ++res_.metrics.avoidance_manoeuvres;
+  L.last_behaviour = d.behaviour;
+  L.nav_stopped = d.avoid.stopped;
+  L.target_reached = d.target.reached;
+  if (L.target && d.target.designated && d.target.lost && !d.target.reached && !done())
+    end("target_lost", "the navigator lost the target at t = " + std::to_string(t) + " s");
+  const Eigen::Isometry3d X_BW = st.X_WB.inverse();
+  for (const Rock* r : L.hazards)
+    L.min_gap = std::min(L.min_gap, footprint_gap(X_BW, s_.rover, *r));
+
+  TrajectoryRow row;
+  row.frame = frame_;
+  row.t_s = t;
+  row.x_m = st.X_WB.translation().x();
+  row.y_m = st.X_WB.translation().y();
+  row.z_m = st.X_WB.translation().z();
+  const Eigen::Vector3d e = euler_deg(st.X_WB);
+  row.yaw_deg = e[0];
+  row.pitch_deg = e[1];
+  row.roll_deg = e[2];
+  row.speed_mps = st.v_W.head<2>().norm();
+  row.cmd_forward = scripted ? L.command.forward : d.command.forward;
+  row.cmd_turn = scripted ? L.command.turn : d.command.turn;
+  row.belt_left_mps = st.belt_left_mps;
+  row.belt_right_mps = st.belt_right_mps;
+  row.behaviour = d.behaviour;
+  res_.trajectory.push_back(row);
+  return res_.trajectory.back();
+}
+
+FrameView Episode::view(const nav::Decision& d) const {
+  return {loop_->world, image_, d, X_WC_, res_.trajectory.back(), loop_->camera.intrinsics()};
+}
+
+void Episode::end(const char* outcome, std::string cause) {
+  res_.outcome = outcome;
+  res_.cause = std::move(cause);
+}
+
+bool Episode::advance() {
+  Loop& L = *loop_;
+  World& world = L.world;
+  const RoverParams& rp = s_.rover;
+  const double rate = s_.physics.rate_hz;
+  ++frame_;
+  L.next_frame_tick = static_cast<int64_t>(std::llround(frame_ * rate / s_.camera.fps));
+  while (!done()) {
     // the track controller: the decision due now, mapped to belt set-points
-    while (!pending.empty() && pending.front().apply_tick <= tick) {
-      command = pending.front().command;
-      pending.pop_front();
+    while (!L.pending.empty() && L.pending.front().apply_tick <= L.tick) {
+      L.command = L.pending.front().command;
+      L.pending.pop_front();
     }
-
     const double v = rp.max_speed_mps;
-    const double turn = s.loop.turn_ratio * command.turn;
-    world.set_tracks(std::clamp(v * (command.forward - turn), -v, v),
-                     std::clamp(v * (command.forward + turn), -v, v));
+    const double turn = s_.loop.turn_ratio * L.command.turn;
+    world.set_tracks(std::clamp(v * (L.command.forward - turn), -v, v),
+                     std::clamp(v * (L.command.forward + turn), -v, v));
     const auto p0 = Clock::now();
     world.step();
-    t_physics += seconds(Clock::now() - p0);
-    camera.advance(world.rover().X_WB);
+    L.t_physics += seconds(Clock::now() - p0);
+    L.camera.advance(world.rover().X_WB);
 
     // outcomes, the world's first
     const RoverState& now = world.rover();
     const Eigen::Vector3d pos = now.X_WB.translation();
     const double tn = world.time_s();
     if (!pos.allFinite() || !now.v_W.allFinite() || std::abs(pos.z()) > 1e3) {
-      finish("sim_error", "non-finite or runaway rover state at t = " + std::to_string(tn) + " s");
+      end("sim_error", "non-finite or runaway rover state at t = " + std::to_string(tn) + " s");
       break;
     }
     const Eigen::Vector2d xy = pos.head<2>();
-    res.metrics.distance_m += (xy - last_xy).norm();
-    last_xy = xy;
+    res_.metrics.distance_m += (xy - L.last_xy).norm();
+    L.last_xy = xy;
     for (const ContactEvent& c : world.contacts())
-      if (c.rock_height_m > hazard) {
-        res.collision_rock = c.rock_id;
-        min_gap = std::min(min_gap, 0.0);
+      if (c.rock_height_m > L.hazard) {
+        res_.collision_rock = c.rock_id;
+        L.min_gap = std::min(L.min_gap, 0.0);
         std::ostringstream os;
         os << "touched rock " << c.rock_id << " (" << c.rock_height_m << " m tall, hazard "
-           << hazard << " m) at t = " << tn << " s";
-        finish("collision", os.str());
+           << L.hazard << " m) at t = " << tn << " s";
+        end("collision", os.str());
         break;
       }
-    if (!res.outcome.empty()) break;
+    if (done()) break;
     if (now.tipped) {
-      finish("tipped",
-             "tilt " + std::to_string(now.tilt_deg) + " deg at t = " + std::to_string(tn) + " s");
+      end("tipped",
+          "tilt " + std::to_string(now.tilt_deg) + " deg at t = " + std::to_string(tn) + " s");
       break;
     }
-    const bool at_rest = now.v_W.head<2>().norm() < s.limits.rest_speed_mps;
-    rest_since = at_rest ? (rest_since < 0 ? tick : rest_since) : -1;
-    const bool rested = rest_since >= 0 && tick - rest_since >= rest_ticks;
-    const GoalParams& g = s.goal;
+    const bool at_rest = now.v_W.head<2>().norm() < s_.limits.rest_speed_mps;
+    L.rest_since = at_rest ? (L.rest_since < 0 ? L.tick : L.rest_since) : -1;
+    const bool rested = L.rest_since >= 0 && L.tick - L.rest_since >= L.rest_ticks;
+    const GoalParams& g = s_.goal;
     if (g.kind == "circle" && (xy - Eigen::Vector2d(g.x_m, g.y_m)).norm() <= g.radius_m) {
-      finish("success", "reached the goal circle");
+      end("success", "reached the goal circle");
     } else if (g.kind == "line" &&
                (xy - Eigen::Vector2d(g.x_m, g.y_m))
                        .dot(Eigen::Vector2d(std::cos(g.heading_deg * M_PI / 180),
                                             std::sin(g.heading_deg * M_PI / 180))) >= 0) {
-      finish("success", "crossed the goal line");
-    } else if (g.kind == "distance" && res.metrics.distance_m >= g.distance_m) {
-      finish("success", "drove the goal distance");
-    } else if (g.kind == "target" && target_reached && rested) {
-      const double gap = footprint_gap(now.X_WB.inverse(), rp, *target);
+      end("success", "crossed the goal line");
+    } else if (g.kind == "distance" && res_.metrics.distance_m >= g.distance_m) {
+      end("success", "drove the goal distance");
+    } else if (g.kind == "target" && L.target_reached && rested) {
+      const double gap = footprint_gap(now.X_WB.inverse(), rp, *L.target);
       std::ostringstream os;
       os << "stopped " << gap << " m from the target's edge (goal: within " << g.stop_within_m
          << " m)";
-      finish(gap <= g.stop_within_m ? "success" : "stopped_short", os.str());
-    } else if (g.kind == "stop" && nav_stopped && rested) {
-      finish("success", "stopped in front of the obstacle");
+      end(gap <= g.stop_within_m ? "success" : "stopped_short", os.str());
+    } else if (g.kind == "stop" && L.nav_stopped && rested) {
+      end("success", "stopped in front of the obstacle");
     } else if (now.stuck) {
-      finish("stuck", "no progress for " + std::to_string(rp.stuck_time_s) +
-                          " s at t = " + std::to_string(tn) + " s");
-    } else if (tick + 1 >= max_ticks) {
-      finish("timeout", "no outcome within " + std::to_string(s.limits.max_time_s) + " s");
+      end("stuck", "no progress for " + std::to_string(rp.stuck_time_s) +
+                       " s at t = " + std::to_string(tn) + " s");
+    } else if (L.tick + 1 >= L.max_ticks) {
+      end("timeout", "no outcome within " + std::to_string(s_.limits.max_time_s) + " s");
+    }
+    if (done()) break;
+    ++L.tick;
+    follow_script();
+    if (L.tick == L.next_frame_tick) {
+      capture();
+      return true;
     }
   }
+  return false;
+}
 
+EpisodeResult Episode::result() const {
+  const Loop& L = *loop_;
+  EpisodeResult res = res_;
   Metrics& m = res.metrics;
-  res.end_time_s = world.time_s();
+  res.end_time_s = L.world.time_s();
   m.duration_s = res.end_time_s;
-  m.frames = frame;
-  const double straight = (last_xy - start_xy).norm();
+  m.frames = static_cast<int64_t>(res.trajectory.size());
+  const double straight = (L.last_xy - L.start_xy).norm();
   m.path_ratio = straight > 1e-6 ? m.distance_m / straight : 0.0;
   m.speed_m_per_h = m.duration_s > 0 ? m.distance_m / m.duration_s * 3600.0 : 0.0;
-  m.min_clearance_m = std::isfinite(min_gap) ? std::max(0.0, min_gap) : -1.0;
+  m.min_clearance_m = std::isfinite(L.min_gap) ? std::max(0.0, L.min_gap) : -1.0;
   Timing& tm = res.timing;
-  tm.wall_s = seconds(Clock::now() - wall0);
-  tm.physics_s = t_physics;
-  tm.render_s = t_render;
-  tm.nav_s = t_nav;
+  tm.wall_s = seconds(Clock::now() - L.wall0);
+  tm.physics_s = L.t_physics;
+  tm.render_s = L.t_render;
+  tm.nav_s = t_nav_;
   tm.realtime_factor = tm.wall_s > 0 ? m.duration_s / tm.wall_s : 0.0;
-  tm.nav_ms_per_frame = frame > 0 ? 1e3 * t_nav / static_cast<double>(frame) : 0.0;
+  tm.nav_ms_per_frame = m.frames > 0 ? 1e3 * t_nav_ / static_cast<double>(m.frames) : 0.0;
   return res;
+}
+
+EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
+                          const std::function<void(double)>& progress, Renderer::Outputs outputs,
+                          const Policy& policy) {
+  if (s.drive.mode == "python" && !policy)
+    throw std::invalid_argument(
+        "drive.mode = python needs a Python policy: run it with `roverloop run` or from the "
+        "Python API");
+  Episode ep(s, outputs);
+  if (ep.done()) return ep.result();  // the target was not in the first frame
+  nav::Navigator navigator(ep.nav_params());
+  if (const auto click = ep.target_click()) navigator.set_target(*click);
+  nav::Decision external;
+  do {
+    const auto n0 = Clock::now();
+    const nav::Decision* d = &external;
+    if (policy)
+      external.command = policy(ep.sensors(), ep.image());
+    else
+      d = &navigator.step(ep.sensors());
+    ep.add_driver_time(seconds(Clock::now() - n0));
+    const TrajectoryRow& row = ep.decide(*d);
+    if (observer && !observer(ep.view(*d)) && !ep.done())
+      ep.end("timeout",
+             "the observer ended the episode after " + std::to_string(row.frame + 1) + " frames");
+    if (progress) progress(row.t_s);
+  } while (!ep.done() && ep.advance());
+  return ep.result();
 }
 
 }  // namespace roverloop::sim

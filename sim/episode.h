@@ -7,6 +7,8 @@
 
 #include <Eigen/Geometry>
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -67,12 +69,78 @@ struct FrameView {
 // Returns false to end the episode after this frame (outcome timeout, e.g. a recording's length).
 using FrameObserver = std::function<bool(const FrameView&)>;
 
-// Runs one episode. Throws std::invalid_argument for a scenario that check(s, true) rejects and
-// std::runtime_error when the renderer cannot start; everything else is an outcome. Observers
-// see depth and instance ids only with outputs = kGroundTruth (the navigator needs neither).
+// A driver other than the built-in navigator (drive.mode = python): given the frame's sensors
+// and image, the command for the tracks.
+using Policy = std::function<nav::Command(const nav::Frame& sensors, const CameraImage& image)>;
+
+// One episode, stepped a camera frame at a time: the constructor builds the world and the
+// camera and captures the first frame; decide() takes the driver's decision for the current
+// frame; advance() runs the physics ticks to the next frame and captures it. run_episode() is
+// this loop with the built-in navigator; the Python API steps it from Python.
+class Episode {
+ public:
+  // Throws std::invalid_argument for a scenario that check(s, true) rejects and
+  // std::runtime_error when the renderer cannot start. With outputs = kGroundTruth every frame
+  // carries depth and instance ids too.
+  explicit Episode(const Scenario& s, Renderer::Outputs outputs = Renderer::Outputs::kColour);
+  ~Episode();
+  Episode(const Episode&) = delete;
+  Episode& operator=(const Episode&) = delete;
+
+  // The navigator's parameters in this loop: the scenario's, with the simulated camera's
+  // intrinsics, height, tilt and lever arm.
+  const nav::NavParams& nav_params() const { return nav_params_; }
+  // The target goal's operator click: the target rock's top in the first frame.
+  std::optional<cv::Point2f> target_click() const { return target_click_; }
+
+  // The current frame: what a navigator gets (grey image, time, gyro, heading, odometry) and the
+  // whole image (colour, and ground truth when asked for).
+  const nav::Frame& sensors() const { return sensors_; }
+  const CameraImage& image() const { return image_; }
+  const Eigen::Isometry3d& X_WC() const { return X_WC_; }
+  const World& world() const;
+  const Intrinsics& intrinsics() const;
+  int64_t frame() const { return frame_; }
+
+  // The driver's decision for the current frame: logged in the trajectory and queued for the
+  // tracks nav_latency_s later (ignored by the tracks when the scenario's script drives). Once
+  // per frame, before advance().
+  const TrajectoryRow& decide(const nav::Decision& d);
+  FrameView view(const nav::Decision& d) const;
+  // Runs the physics to the next camera frame and captures it; false when the episode ended on
+  // the way (outcome set).
+  bool advance();
+  // Ends the episode now with this outcome (an observer's stop).
+  void end(const char* outcome, std::string cause);
+  bool done() const { return !res_.outcome.empty(); }
+  // Time spent in the driver, for the timing figures.
+  void add_driver_time(double s) { t_nav_ += s; }
+  // The result so far; complete once done().
+  EpisodeResult result() const;
+
+ private:
+  struct Loop;
+  void capture();
+  void follow_script();
+  std::unique_ptr<Loop> loop_;
+  const Scenario s_;
+  nav::NavParams nav_params_;
+  std::optional<cv::Point2f> target_click_;
+  nav::Frame sensors_;
+  CameraImage image_;
+  Eigen::Isometry3d X_WC_;
+  int64_t frame_ = 0;
+  EpisodeResult res_;
+  double t_nav_ = 0;
+};
+
+// Runs one episode with the built-in navigator, or with `policy` when given (drive.mode =
+// python needs one). Throws what Episode throws; everything else is an outcome. Observers see
+// depth and instance ids only with outputs = kGroundTruth (the navigator needs neither).
 EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer = {},
                           const std::function<void(double t_s)>& progress = {},
-                          Renderer::Outputs outputs = Renderer::Outputs::kColour);
+                          Renderer::Outputs outputs = Renderer::Outputs::kColour,
+                          const Policy& policy = {});
 
 // Gap between the rover's footprint (an oriented rectangle in xy) and a rock's circle; <= 0 when
 // they overlap. X_BW: world to rover body (the inverse of the rover's pose).

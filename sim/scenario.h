@@ -90,13 +90,20 @@ void visit_fields(ScriptCommand& p, V& v) {
   v.field({"turn", -1, 1, "", "turn command, + = left"}, p.turn);
 }
 struct DriveParams {
-  std::string mode = "navigator";  // navigator or script
+  std::string mode = "navigator";  // navigator, script or python
   std::vector<ScriptCommand> script;
+  std::string python;  // module:function, for mode python
 };
 template <class V>
 void visit_fields(DriveParams& p, V& v) {
-  v.field({"mode", 0, 0, "", "navigator (closed loop) or script (drive.script commands)"}, p.mode);
+  v.field({"mode", 0, 0, "",
+           "navigator (closed loop), script (drive.script commands) or python (drive.python)"},
+          p.mode);
   v.list("script", p.script);
+  v.field({"python", 0, 0, "",
+           "module:function called with each frame's observation, returning (forward, turn); "
+           "the module is looked up next to the scenario file, then on Python's path"},
+          p.python);
 }
 
 // A bound on a rate measured over seeds; -1 = no bound on that side.

@@ -12,11 +12,25 @@ target_link_libraries(roverloop_io PUBLIC roverloop::nav opencv_imgcodecs opencv
                                           nlohmann_json::nlohmann_json)
 roverloop_options(roverloop_io)
 
-add_executable(roverloop roverloop.cc replay_cmd.cc world_cmd.cc render_cmd.cc scenario_io.cc
-                         sequence_writer.cc run_cmd.cc episode_io.cc map_view.cc
+# An episode's files and the scenario loader as the commands and the Python module share them.
+add_library(roverloop_episode_io STATIC episode_io.cc scenario_io.cc)
+add_library(roverloop::episode_io ALIAS roverloop_episode_io)
+target_link_libraries(roverloop_episode_io PUBLIC roverloop::io roverloop::sim)
+roverloop_options(roverloop_episode_io)
+
+# drive.mode = python: the policy runs in an interpreter embedded in the command.
+add_library(roverloop_python_policy STATIC python_policy.cc)
+target_link_libraries(roverloop_python_policy PUBLIC roverloop::sim pybind11::embed)
+set_target_properties(roverloop_python_policy PROPERTIES CXX_VISIBILITY_PRESET hidden)
+target_compile_definitions(roverloop_python_policy PRIVATE ROVERLOOP_PYTHON="${Python3_EXECUTABLE}")
+roverloop_options(roverloop_python_policy)
+
+add_executable(roverloop roverloop.cc replay_cmd.cc world_cmd.cc render_cmd.cc
+                         sequence_writer.cc run_cmd.cc map_view.cc
                          regress_cmd.cc regress_baseline.cc regress_report.cc subprocess.cc episode_runner.cc stats.cc record_cmd.cc sweep.cc
                          sweep_cmd.cc sweep_records.cc docs_cmd.cc)
-target_link_libraries(roverloop PRIVATE roverloop::io roverloop::sim CLI11::CLI11)
+target_link_libraries(roverloop PRIVATE roverloop::episode_io roverloop_python_policy
+                                        CLI11::CLI11)
 set_target_properties(roverloop PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # the commit the build was configured from, for provenance in summary.json and meta.json
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
@@ -25,6 +39,7 @@ if(NOT ROVERLOOP_GIT)
   set(ROVERLOOP_GIT unknown)
 endif()
 target_compile_definitions(roverloop PRIVATE ROVERLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                             ROVERLOOP_VERSION="${PROJECT_VERSION}"
-                                             ROVERLOOP_GIT="${ROVERLOOP_GIT}")
+                                             ROVERLOOP_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(roverloop_episode_io PRIVATE ROVERLOOP_VERSION="${PROJECT_VERSION}"
+                                                        ROVERLOOP_GIT="${ROVERLOOP_GIT}")
 roverloop_options(roverloop)

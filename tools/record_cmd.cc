@@ -18,6 +18,7 @@
 #include "tools/episode_io.h"
 #include "tools/input_error.h"
 #include "tools/output_file.h"
+#include "tools/python_policy.h"
 #include "tools/run_status.h"
 #include "tools/scenario_io.h"
 #include "tools/sequence_writer.h"
@@ -170,8 +171,12 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
     return (o.frames <= 0 || written < o.frames) && stop_signal() == 0;
   };
   sim::EpisodeResult res;
+  std::unique_ptr<PythonPolicy> keep;
   try {
-    res = sim::run_episode(sc, observer, {}, sim::Renderer::Outputs::kGroundTruth);
+    res = sim::run_episode(sc, observer, {}, sim::Renderer::Outputs::kGroundTruth,
+                           python_policy(sc, o.scenario, keep));
+  } catch (const InputError&) {  // the Python driver's, with its place
+    throw;
   } catch (const std::exception& e) {
     throw InputError(o.scenario + ": " + e.what());
   }

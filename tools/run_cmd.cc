@@ -22,6 +22,7 @@
 #include "tools/map_view.h"
 #include "tools/output_file.h"
 #include "tools/perception_log.h"
+#include "tools/python_policy.h"
 #include "tools/run_status.h"
 #include "tools/scenario_io.h"
 #include "tools/video_writer.h"
@@ -173,6 +174,7 @@ int run_run(const RunOptions& o, std::string& out_dir) {
   out_dir = out;
   install_stop_handlers();  // SIGINT, SIGTERM: the episode ends after the frame under way
   EpisodeFiles files(o, sc, dir);
+  std::unique_ptr<PythonPolicy> policy;
   const bool tty = isatty(fileno(stderr));
   double next_report = 0;
   auto progress = [&](double t) {
@@ -188,7 +190,10 @@ int run_run(const RunOptions& o, std::string& out_dir) {
   try {
     res = sim::run_episode(
         sc, [&](const sim::FrameView& v) { return files.observe(v); }, progress,
-        o.score ? sim::Renderer::Outputs::kGroundTruth : sim::Renderer::Outputs::kColour);
+        o.score ? sim::Renderer::Outputs::kGroundTruth : sim::Renderer::Outputs::kColour,
+        python_policy(sc, o.scenario, policy));
+  } catch (const InputError&) {  // the Python driver's, with its place
+    throw;
   } catch (const std::invalid_argument& e) {  // bad parameters found while building the world
     throw InputError(o.scenario + ": " + e.what());
   } catch (const std::runtime_error& e) {  // no OSMesa, unreadable asset
