@@ -11,7 +11,7 @@ packages=(
   build-essential cmake ninja-build ccache pkg-config git clang
   libopencv-dev libeigen3-dev libbullet-dev libosmesa6-dev libassimp-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
-  ffmpeg python3 python3-numpy python3-matplotlib python3-opencv python3-pytest
+  ffmpeg python3 python3-dev pybind11-dev python3-numpy python3-matplotlib python3-opencv python3-pytest
   munge slurmctld slurmd slurm-client
   chromium
 )
@@ -37,3 +37,8 @@ fi
 export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
 cmake -S . -B "$build" -G Ninja "${args[@]}" >/dev/null
 cmake --build "$build" "${targets[@]}"
+if [[ "$build" == build ]]; then  # `import roverloop` with Debian's python3, no PYTHONPATH
+  site=$(/usr/bin/python3 -c 'import site; print(site.getsitepackages()[0])')
+  mkdir -p "$site"
+  echo "$PWD/build/python" > "$site/roverloop.pth"
+fi

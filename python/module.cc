@@ -193,6 +193,24 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = roverloop_version();
   bind_observation(m);
 
+  m.def(
+      "run",
+      [](const Scenario& sc, std::optional<int> seed) {
+        Scenario s = sc;
+        if (seed) s.s.seed = *seed;
+        sim::EpisodeResult r;
+        try {
+          py::gil_scoped_release free;
+          r = sim::run_episode(s.s);
+        } catch (const std::invalid_argument& e) {
+          throw py::value_error(s.file + ": " + e.what());
+        }
+        return to_python(summary_json(r, s.s, s.file));
+      },
+      py::arg("scenario"), py::arg("seed") = py::none(),
+      "Runs a whole episode with the built-in navigator in C++ (what `roverloop run` does, "
+      "without its files) and returns the summary.json dict.");
+
   py::class_<Scenario>(m, "Scenario",
                        "A scenario: defaults, then the file, then the overrides, checked as "
                        "`roverloop run` checks it.")

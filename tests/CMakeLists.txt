@@ -100,7 +100,9 @@ if(SYSTEM_PYTHON3)
                        PASS_REGULAR_EXPRESSION "rocks in view 1 ")
   # the documentation (pytest): the generated reference pages are current; the runnable blocks of
   # the README and docs/ run; every option they show exists
-  set(docs_env "ROVERLOOP_BINARY=$<TARGET_FILE:roverloop>;ROVERLOOP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # PYTHONPATH: `import roverloop` in a block takes this build's module
+  set(docs_env "ROVERLOOP_BINARY=$<TARGET_FILE:roverloop>;ROVERLOOP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+               "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
   add_test(NAME docs_reference_current
            COMMAND ${SYSTEM_PYTHON3} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_docs.py -k "reference or marks or options")
@@ -111,4 +113,12 @@ if(SYSTEM_PYTHON3)
   set_tests_properties(docs_reference_current PROPERTIES LABELS cli ENVIRONMENT "${docs_env}")
   set_tests_properties(docs_runnable_blocks PROPERTIES LABELS cli ENVIRONMENT "${docs_env}"
                        TIMEOUT 1800)
+  # the Python API (pytest): a Python loop equals `roverloop run`, observations, errors, ground
+  # truth against `record`'s files, a Python driver through `sweep`
+  add_test(NAME python_api
+           COMMAND ${SYSTEM_PYTHON3} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python/test_api.py
+                   --basetemp=${CMAKE_BINARY_DIR}/python_api)
+  set_tests_properties(python_api PROPERTIES LABELS cli ENVIRONMENT "${docs_env};DISPLAY="
+                       TIMEOUT 900)
 endif()

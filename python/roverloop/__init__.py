@@ -22,6 +22,7 @@ from ._core import (  # noqa: F401
     Observation,
     Scenario,
     __version__,
+    run,
 )
 
-__all__ = ["Decision", "Episode", "GroundTruth", "Navigator", "Observation", "Scenario"]
+__all__ = ["Decision", "Episode", "GroundTruth", "Navigator", "Observation", "Scenario", "run"]

@@ -1,8 +1,9 @@
 """The documentation is tested like the code.
 
 - The generated reference pages (docs/reference/) equal what `roverloop docs PAGE` writes now.
-- Every shell block that a page marks as runnable (a `<!-- runnable -->` line right before the
-  fence) runs in a scratch folder and exits 0. The blocks of one page run in order in one folder.
+- Every shell or Python block that a page marks as runnable (a `<!-- runnable -->` line right
+  before the fence) runs in a scratch folder and exits 0 (Python blocks with Debian's python3).
+  The blocks of one page run in order in one folder.
 - Every `--option` given to a `roverloop` command in any shell block of the pages exists in that
   command's `--help`.
 
@@ -27,12 +28,15 @@ LINKED = ["scenarios", "tests", "tools", "examples", "assets"]
 BLOCK_TIMEOUT_S = 900
 
 
-def shell_blocks(page):
-    """(line number, runnable, text) of each ```sh or ```bash block of a Markdown page."""
+FENCE = r"^```(sh|bash|python)\s*$"
+
+
+def code_blocks(page):
+    """(line number, runnable, text, language) of each ```sh, ```bash or ```python block."""
     lines = page.read_text().splitlines()
     blocks, i = [], 0
     while i < len(lines):
-        fence = re.match(r"^```(sh|bash)\s*$", lines[i])
+        fence = re.match(FENCE, lines[i])
         if not fence:
             i += 1
             continue
@@ -41,9 +45,15 @@ def shell_blocks(page):
         i = start
         while i < len(lines) and not lines[i].startswith("```"):
             i += 1
-        blocks.append((start, previous.strip() == MARK, "\n".join(lines[start:i]) + "\n"))
+        text = "\n".join(lines[start:i]) + "\n"
+        blocks.append((start, previous.strip() == MARK, text, fence.group(1)))
         i += 1
     return blocks
+
+
+def shell_blocks(page):
+    """(line number, runnable, text) of each shell block."""
+    return [(n, r, t) for n, r, t, lang in code_blocks(page) if lang != "python"]
 
 
 def rel(page):
@@ -69,12 +79,12 @@ def test_marks_sit_on_shell_blocks():
             if line.strip() != MARK:
                 continue
             following = next((l for l in lines[n + 1 :] if l.strip()), "")
-            assert re.match(r"^```(sh|bash)\s*$", following), (
-                f"{rel(page)}:{n + 1}: {MARK} is not followed by a ```sh block"
+            assert re.match(FENCE, following), (
+                f"{rel(page)}:{n + 1}: {MARK} is not followed by a ```sh or ```python block"
             )
 
 
-RUNNABLE_PAGES = [p for p in PAGES if any(r for _, r, _ in shell_blocks(p))]
+RUNNABLE_PAGES = [p for p in PAGES if any(r for _, r, _, _ in code_blocks(p))]
 
 
 @pytest.mark.parametrize("page", RUNNABLE_PAGES, ids=rel)
@@ -86,11 +96,13 @@ def test_runnable_blocks_run(page, tmp_path):
     env = dict(os.environ, DISPLAY="")
     # the Python of the test (Debian's, with OpenCV and NumPy) is the python3 of the blocks
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
-    for line, runnable, text in shell_blocks(page):
+    env.setdefault("MPLBACKEND", "Agg")  # matplotlib without a display
+    for line, runnable, text, lang in code_blocks(page):
         if not runnable:
             continue
+        shell = ["python3", "-c"] if lang == "python" else ["bash", "-euo", "pipefail", "-c"]
         done = subprocess.run(
-            ["bash", "-euo", "pipefail", "-c", text],
+            shell + [text],
             cwd=tmp_path,
             env=env,
             capture_output=True,
