@@ -6,8 +6,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 
 #include "python/observation.h"
 #include "sim/episode.h"
@@ -21,6 +24,11 @@ namespace roverloop::python {
 namespace {
 
 namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 py::object to_python(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
@@ -45,7 +53,13 @@ struct Decision {
   nav::Decision d;
 };
 
+// A command as the tracks take it: each of forward and turn within -1 .. 1.
 Decision command_decision(double forward, double turn) {
+  for (const double v : {forward, turn})
+    if (!std::isfinite(v) || std::abs(v) > 1)
+      throw py::value_error(
+          "a command is forward and turn, each a finite number in -1 .. 1; got (" +
+          std::to_string(forward) + ", " + std::to_string(turn) + ")");
   Decision d;
   d.d.command = {forward, turn};
   return d;
@@ -54,11 +68,11 @@ Decision command_decision(double forward, double turn) {
 class Navigator {
  public:
   explicit Navigator(const nav::NavParams& p) : nav_(p) {}
-  Decision step(const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& gray,
-                double t_s, std::optional<std::array<double, 3>> gyro,
+  Decision step(const py::array& image, double t_s, std::optional<std::array<double, 3>> gyro,
                 std::optional<double> heading, std::optional<double> speed) {
-    if (gray.ndim() != 2)
-      throw py::value_error("Navigator.step: gray must be a 2-D uint8 image (H x W)");
+    if (image.ndim() != 2 || !image.dtype().is(py::dtype::of<uint8_t>()) || image.size() == 0)
+      throw py::value_error("Navigator.step: gray must be a non-empty 2-D uint8 image (H x W)");
+    const auto gray = py::array_t<uint8_t, py::array::c_style>::ensure(image);
     nav::Frame f;
     f.gray = cv::Mat(static_cast<int>(gray.shape(0)), static_cast<int>(gray.shape(1)), CV_8UC1,
                      const_cast<uint8_t*>(gray.data()))
@@ -97,7 +111,9 @@ class Episode {
       if (gt_ && !rays_) rays_ = std::make_shared<const cv::Mat>(ep_->intrinsics().rays());
       prev_.reset();
     }
-    return observe();
+    Observation o = observe();
+    returned_ = Clock::now();
+    return o;
   }
 
   py::tuple step(const Decision& d) {
@@ -105,6 +121,7 @@ class Episode {
     if (ep_->done())
       throw std::runtime_error("Episode.step: the episode has ended (" + ep_->result().outcome +
                                "); call reset() for a new one");
+    ep_->add_driver_time(seconds_since(returned_));  // the driver's time since the last step
     py::dict info;
     bool fresh = false;
     {
@@ -127,7 +144,10 @@ class Episode {
       outcome = py::str(res.outcome);
       info["cause"] = res.cause;
     }
-    return py::make_tuple(fresh ? py::cast(observe()) : py::cast(last_obs_), outcome, info);
+    py::tuple result =
+        py::make_tuple(fresh ? py::cast(observe()) : py::cast(last_obs_), outcome, info);
+    returned_ = Clock::now();
+    return result;
   }
 
   Navigator navigator() const {
@@ -184,6 +204,7 @@ class Episode {
   std::shared_ptr<const GroundTruth::Frame> prev_;
   Observation last_obs_;
   sim::TrajectoryRow last_row_;
+  Clock::time_point returned_ = Clock::now();  // when step() or reset() last returned
 };
 
 }  // namespace
@@ -260,10 +281,11 @@ PYBIND11_MODULE(_core, m) {
           "to_dict", [](const Decision& d) { return to_python(perception_json(d.d)); },
           "corners, flow, clusters, FOE, TTC and the behaviour in perception.jsonl's schema")
       .def("__repr__", [](const Decision& d) {
-        char text[96];
-        std::snprintf(text, sizeof text, "<roverloop.Decision %s forward %.3f turn %.3f>",
-                      nav::to_string(d.d.behaviour), d.d.command.forward, d.d.command.turn);
-        return std::string(text);
+        std::ostringstream os;
+        os.precision(3);
+        os << std::fixed << "<roverloop.Decision " << nav::to_string(d.d.behaviour) << " forward "
+           << d.d.command.forward << " turn " << d.d.command.turn << ">";
+        return os.str();
       });
 
   py::class_<Navigator>(m, "Navigator",
@@ -290,8 +312,9 @@ PYBIND11_MODULE(_core, m) {
            "Builds the world and the camera and returns the first Observation.")
       .def("step", &Episode::step, py::arg("decision"),
            "Applies a Decision to the current frame and runs to the next one. Returns "
-           "(observation, outcome or None, info); info holds the frame's trajectory row and, "
-           "at the end, the cause.")
+           "(observation, outcome or None, info); info holds the decided frame's pose and "
+           "behaviour (frame, t_s, x_m, y_m, z_m, yaw_deg, speed_mps, behaviour) and, at the "
+           "end, the cause. An Episode is used from one thread at a time.")
       .def(
           "step",
           [](Episode& e, double forward, double turn) {
@@ -305,7 +328,8 @@ PYBIND11_MODULE(_core, m) {
       .def("write", &Episode::write, py::arg("folder"),
            "Writes summary.json and trajectory.csv as `roverloop run` does.")
       .def_property_readonly("outcome", &Episode::outcome, "the outcome once ended, else None")
-      .def_property_readonly("scenario", &Episode::scenario);
+      .def_property_readonly("scenario", &Episode::scenario, py::return_value_policy::copy,
+                             "a copy of the episode's scenario");
 }
 
 }  // namespace roverloop::python

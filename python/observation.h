@@ -163,9 +163,15 @@ inline void bind_observation(py::module_& m) {
       .def_property_readonly(
           "rgb", [](const Observation& o) { return mat_array(o.rgb); },
           "uint8 HxWx3, RGB order, sensor noise included")
-      .def_readonly("gyro_radps", &Observation::gyro_radps,
-                    "the camera's mean angular rate since the previous frame (rad/s, camera "
-                    "frame: x right, y down, z forward); None on frame 0")
+      .def_property_readonly(
+          "gyro_radps",
+          [](const Observation& o) -> py::object {
+            if (!o.gyro_radps) return py::none();
+            const auto& w = *o.gyro_radps;
+            return py::make_tuple(w[0], w[1], w[2]);
+          },
+          "the camera's mean angular rate since the previous frame (rad/s, camera "
+          "frame: x right, y down, z forward); None on frame 0")
       .def_readonly("heading_rad", &Observation::heading_rad,
                     "heading sensor, counter-clockwise from world +x (rad)")
       .def_readonly("speed_mps", &Observation::speed_mps,
@@ -176,8 +182,9 @@ inline void bind_observation(py::module_& m) {
           [](const Observation& o) -> py::object {
             if (!o.gt)
               throw std::runtime_error(
-                  "this episode renders colour only: create it with "
-                  "roverloop.Episode(scenario, ground_truth=True) to get ground truth");
+                  "this episode renders colour only: ground truth needs "
+                  "roverloop.Episode(scenario, ground_truth=True) (a drive.mode = python driver "
+                  "in `roverloop run` gets none)");
             return py::cast(o.gt);
           },
           "the frame's ground truth (a GroundTruth mapping); needs ground_truth=True")

@@ -50,6 +50,11 @@ void check(const Scenario& s, bool episode) {
     throw std::invalid_argument(
         "drive.mode = python needs drive.python: 'module:function', "
         "e.g. 'darker_half:policy' (examples/darker_half.py)");
+  if (dr.mode == "python" && (k == "target" || k == "stop"))
+    throw std::invalid_argument("goal.kind = " + k +
+                                " needs the navigator's target tracking or stop, which a "
+                                "Python driver does not report: use circle, line or distance "
+                                "with drive.mode = python");
   if (dr.mode == "script" && dr.script.empty())
     throw std::invalid_argument("drive.mode = script needs drive.script commands");
   for (size_t i = 1; i < dr.script.size(); ++i)
@@ -232,6 +237,8 @@ Episode::Episode(const Scenario& s, Renderer::Outputs outputs) : s_(s) {
   L.start_xy = L.last_xy = world.rover().X_WB.translation().head<2>();
   X_WC_ = L.prev_X_WC = world.rover().X_WB * L.X_BC;
 
+  follow_script();
+  capture();  // frame 0, also when the target is not in it (a driver sees why)
   // target goal: the rock's top, projected into the first frame, is the operator's click
   if (s_.goal.kind == "target") {
     L.target = &world.rocks()[s_.goal.target_rock - 1];
@@ -245,8 +252,6 @@ Episode::Episode(const Scenario& s, Renderer::Outputs outputs) : s_(s) {
     }
     target_click_ = cv::Point2f(static_cast<float>(q.x()), static_cast<float>(q.y()));
   }
-  follow_script();
-  capture();
 }
 
 Episode::~Episode() = default;
@@ -290,6 +295,8 @@ void Episode::capture() {  // the camera's frame on its tick, and the sensors th
 }
 
 const TrajectoryRow& Episode::decide(const nav::Decision& d) {
+  if (decided_) throw std::logic_error("Episode::decide: once per frame, then advance()");
+  decided_ = true;
   Loop& L = *loop_;
   const RoverState& st = L.world.rover();
   const double t = L.world.time_s();
@@ -327,12 +334,14 @@ const TrajectoryRow& Episode::decide(const nav::Decision& d) {
 }
 
 FrameView Episode::view(const nav::Decision& d) const {
+  if (!decided_) throw std::logic_error("Episode::view: after decide()");
   return {loop_->world, image_, d, X_WC_, res_.trajectory.back(), loop_->camera.intrinsics()};
 }
 
 void Episode::end(const char* outcome, std::string cause) {
   res_.outcome = outcome;
   res_.cause = std::move(cause);
+  wall_s_ = seconds(Clock::now() - loop_->wall0);  // the episode's wall time stops here
 }
 
 bool Episode::advance() {
@@ -340,6 +349,9 @@ bool Episode::advance() {
   World& world = L.world;
   const RoverParams& rp = s_.rover;
   const double rate = s_.physics.rate_hz;
+  if (done()) return false;
+  if (!decided_) throw std::logic_error("Episode::advance: decide() the current frame first");
+  decided_ = false;
   ++frame_;
   L.next_frame_tick = static_cast<int64_t>(std::llround(frame_ * rate / s_.camera.fps));
   while (!done()) {
@@ -434,7 +446,7 @@ EpisodeResult Episode::result() const {
   m.speed_m_per_h = m.duration_s > 0 ? m.distance_m / m.duration_s * 3600.0 : 0.0;
   m.min_clearance_m = std::isfinite(L.min_gap) ? std::max(0.0, L.min_gap) : -1.0;
   Timing& tm = res.timing;
-  tm.wall_s = seconds(Clock::now() - L.wall0);
+  tm.wall_s = done() ? wall_s_ : seconds(Clock::now() - L.wall0);
   tm.physics_s = L.t_physics;
   tm.render_s = L.t_render;
   tm.nav_s = t_nav_;
@@ -448,8 +460,8 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
                           const Policy& policy) {
   if (s.drive.mode == "python" && !policy)
     throw std::invalid_argument(
-        "drive.mode = python needs a Python policy: run it with `roverloop run` or from the "
-        "Python API");
+        "drive.mode = python needs a Python policy: run the scenario with `roverloop run` (it "
+        "calls drive.python), or step it with roverloop.Episode");
   Episode ep(s, outputs);
   if (ep.done()) return ep.result();  // the target was not in the first frame
   nav::Navigator navigator(ep.nav_params());

@@ -104,11 +104,11 @@ class Episode {
 
   // The driver's decision for the current frame: logged in the trajectory and queued for the
   // tracks nav_latency_s later (ignored by the tracks when the scenario's script drives). Once
-  // per frame, before advance().
+  // per frame, before advance() and view() (std::logic_error otherwise).
   const TrajectoryRow& decide(const nav::Decision& d);
   FrameView view(const nav::Decision& d) const;
   // Runs the physics to the next camera frame and captures it; false when the episode ended on
-  // the way (outcome set).
+  // the way (outcome set) or had ended before.
   bool advance();
   // Ends the episode now with this outcome (an observer's stop).
   void end(const char* outcome, std::string cause);
@@ -131,7 +131,8 @@ class Episode {
   Eigen::Isometry3d X_WC_;
   int64_t frame_ = 0;
   EpisodeResult res_;
-  double t_nav_ = 0;
+  double t_nav_ = 0, wall_s_ = 0;
+  bool decided_ = false;  // decide() was called for the current frame
 };
 
 // Runs one episode with the built-in navigator, or with `policy` when given (drive.mode =

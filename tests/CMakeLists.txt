@@ -52,6 +52,8 @@ roverloop_test(sweep_records_test SOURCES tools/sweep_records_test.cc
 add_dependencies(sweep_test roverloop)
 add_dependencies(replay_cli_test roverloop)
 roverloop_test(output_file_test SOURCES tools/output_file_test.cc LIBS roverloop::io)
+roverloop_test(sequence_writer_test SOURCES tools/sequence_writer_test.cc
+               ${PROJECT_SOURCE_DIR}/tools/sequence_writer.cc LIBS roverloop::io roverloop::sim)
 roverloop_test(bad_input_cli_test SOURCES tools/bad_input_cli_test.cc LIBS roverloop::io LABEL cli)
 add_dependencies(bad_input_cli_test roverloop)
 roverloop_test(output_status_cli_test SOURCES tools/output_status_cli_test.cc
@@ -113,6 +115,8 @@ if(SYSTEM_PYTHON3)
   set_tests_properties(docs_reference_current PROPERTIES LABELS cli ENVIRONMENT "${docs_env}")
   set_tests_properties(docs_runnable_blocks PROPERTIES LABELS cli ENVIRONMENT "${docs_env}"
                        TIMEOUT 1800)
+endif()
+if(SYSTEM_PYTHON3 AND TARGET roverloop_python)
   # the Python API (pytest): a Python loop equals `roverloop run`, observations, errors, ground
   # truth against `record`'s files, a Python driver through `sweep`
   add_test(NAME python_api

@@ -29,11 +29,34 @@ PyConfig* interpreter_config(PyConfig& c) {
   return &c;
 }
 
+// One interpreter for the process, started by the first policy: NumPy and other extension
+// modules do not survive a restart, and `record --seeds` makes a policy per sequence.
+void start_interpreter() {
+  static PyConfig config;
+  static const py::scoped_interpreter interpreter{interpreter_config(config), 0, nullptr, false};
+}
+
+// Python's error in one line: its type and message, and where it was raised.
+std::string describe(const py::error_already_set& e) {
+  std::string s = py::str(e.type().attr("__name__")).cast<std::string>() + ": " +
+                  py::str(e.value()).cast<std::string>();
+  try {
+    if (e.trace()) {
+      const py::list frames = py::module_::import("traceback").attr("extract_tb")(e.trace());
+      if (!frames.empty()) {
+        const py::object last = frames[frames.size() - 1];
+        s += " (" + py::str(last.attr("filename")).cast<std::string>() + ":" +
+             py::str(last.attr("lineno")).cast<std::string>() + ")";
+      }
+    }
+  } catch (const std::exception&) {  // no place, then
+  }
+  return s;
+}
+
 }  // namespace
 
 struct PythonPolicy::Impl {
-  PyConfig config;
-  py::scoped_interpreter interpreter{interpreter_config(config), 0, nullptr, false};
   py::object function;
   std::string where;  // "FILE: drive.python = SPEC", for messages
   int64_t frame = 0;
@@ -41,6 +64,7 @@ struct PythonPolicy::Impl {
 
 PythonPolicy::PythonPolicy(const std::string& spec, const std::string& scenario_file)
     : impl_(std::make_unique<Impl>()) {
+  start_interpreter();
   Impl& p = *impl_;
   p.where = scenario_file + ": drive.python = '" + spec + "'";
   const size_t colon = spec.rfind(':');
@@ -52,16 +76,16 @@ PythonPolicy::PythonPolicy(const std::string& spec, const std::string& scenario_
     py::module_::import("sys").attr("path").attr("insert")(0, folder);
     p.function = py::module_::import(module.c_str()).attr(function.c_str());
   } catch (const py::error_already_set& e) {
-    throw InputError(p.where + ": " + e.what() +
-                     " (the module is looked up in the scenario file's folder, then on "
-                     "Python's path; write module:function)");
+    throw InputError(p.where + ": " + describe(e) +
+                     "; the module is looked up in the scenario file's folder, then on "
+                     "Python's path; write module:function");
   }
   if (!PyCallable_Check(p.function.ptr()))
     throw InputError(p.where + ": " + function + " is not callable");
 }
 
 PythonPolicy::~PythonPolicy() {
-  if (impl_) impl_->function = py::object();  // released before the interpreter stops
+  if (impl_) impl_->function = py::object();  // released while the interpreter runs
 }
 
 nav::Command PythonPolicy::operator()(const nav::Frame& sensors, const sim::CameraImage& image) {
@@ -72,7 +96,7 @@ nav::Command PythonPolicy::operator()(const nav::Frame& sensors, const sim::Came
   try {
     r = p.function(python::make_observation(frame, sensors, image));
   } catch (const py::error_already_set& e) {
-    throw InputError(at + " raised " + e.what());
+    throw InputError(at + " raised " + describe(e));
   }
   std::pair<double, double> c;
   try {
@@ -81,8 +105,11 @@ nav::Command PythonPolicy::operator()(const nav::Frame& sensors, const sim::Came
     throw InputError(at + ": returned " + std::string(py::repr(r)) +
                      ", not (forward, turn): return two numbers");
   }
-  if (!std::isfinite(c.first) || !std::isfinite(c.second))
-    throw InputError(at + ": returned a non-finite command; return finite (forward, turn)");
+  for (const double v : {c.first, c.second})
+    if (!std::isfinite(v) || std::abs(v) > 1)
+      throw InputError(at + ": returned (" + std::to_string(c.first) + ", " +
+                       std::to_string(c.second) +
+                       "); return (forward, turn), each a finite number in -1 .. 1");
   return {c.first, c.second};
 }
 

@@ -175,7 +175,7 @@ nlohmann::json record_one(const RecordOptions& o, const Sequence& q, bool tty) {
   try {
     res = sim::run_episode(sc, observer, {}, sim::Renderer::Outputs::kGroundTruth,
                            python_policy(sc, o.scenario, keep));
-  } catch (const InputError&) {  // the Python driver's, with its place
+  } catch (const InputError&) {  // names its file already (the Python driver, the outputs)
     throw;
   } catch (const std::exception& e) {
     throw InputError(o.scenario + ": " + e.what());

@@ -192,7 +192,7 @@ int run_run(const RunOptions& o, std::string& out_dir) {
         sc, [&](const sim::FrameView& v) { return files.observe(v); }, progress,
         o.score ? sim::Renderer::Outputs::kGroundTruth : sim::Renderer::Outputs::kColour,
         python_policy(sc, o.scenario, policy));
-  } catch (const InputError&) {  // the Python driver's, with its place
+  } catch (const InputError&) {  // names its file already (the Python driver, the outputs)
     throw;
   } catch (const std::invalid_argument& e) {  // bad parameters found while building the world
     throw InputError(o.scenario + ": " + e.what());

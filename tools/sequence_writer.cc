@@ -1,5 +1,6 @@
 #include "tools/sequence_writer.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -55,8 +56,7 @@ void write_npy(const std::string& path, const cv::Mat& f32) {
 }
 
 void imwrite_or_throw(const std::string& path, const cv::Mat& m) {
-  // zlib's fastest level: the sequence is written at the rate it is rendered
-  write_image(path, m, {cv::IMWRITE_PNG_COMPRESSION, 1});
+  write_image(path, m, {cv::IMWRITE_PNG_COMPRESSION, kPngCompression});
 }
 
 }  // namespace
@@ -75,6 +75,67 @@ SequenceWriter::SequenceWriter(std::string dir, const sim::Intrinsics& K, Sequen
   *foe_ttc_ << "frame,time_s,foe_x_px,foe_y_px,rock_id,rock_ttc_s,rock_pixels\n";
   if (o_.video)
     video_ = std::make_unique<VideoWriter>((fs::path(dir_) / "video.mp4").string(), o_.fps);
+  thread_ = std::thread([this] { run(); });
+}
+
+SequenceWriter::~SequenceWriter() {
+  {
+    std::lock_guard lock(mutex_);
+    abort_ = true;
+  }
+  stop();
+}
+
+void SequenceWriter::stop() {
+  {
+    std::lock_guard lock(mutex_);
+    closing_ = true;
+  }
+  changed_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void SequenceWriter::run() {
+  for (;;) {
+    std::unique_lock lock(mutex_);
+    changed_.wait(lock, [&] { return !queue_.empty() || closing_ || abort_; });
+    if (abort_ || (queue_.empty() && closing_)) return;
+    Frame fr = std::move(queue_.front());
+    lock.unlock();
+    bool failed = false;
+    try {
+      write(fr);
+    } catch (...) {
+      lock.lock();
+      error_ = std::current_exception();
+      failed = true;
+    }
+    if (!lock.owns_lock()) lock.lock();
+    queue_.pop_front();
+    if (failed) abort_ = true;  // no frame after a failed one: the sequence would have a gap
+    lock.unlock();
+    changed_.notify_all();
+  }
+}
+
+void SequenceWriter::rethrow_writer_error() {
+  std::lock_guard lock(mutex_);
+  if (error_) std::rethrow_exception(error_);
+}
+
+void SequenceWriter::add(double t_s, const sim::CameraImage& img, const Eigen::Isometry3d& X_WC) {
+  Frame fr{t_s,
+           {img.rgb.clone(), o_.gray ? img.gray.clone() : cv::Mat(), img.depth_m.clone(),
+            img.instances.clone()},
+           X_WC};
+  std::unique_lock lock(mutex_);
+  changed_.wait(lock, [&] {
+    return error_ || static_cast<int>(queue_.size()) < std::max(1, o_.queue_frames);
+  });
+  if (error_) std::rethrow_exception(error_);
+  queue_.push_back(std::move(fr));
+  lock.unlock();
+  changed_.notify_all();
 }
 
 std::string SequenceWriter::path(const std::string& sub, int index, const char* ext) const {
@@ -83,7 +144,10 @@ std::string SequenceWriter::path(const std::string& sub, int index, const char* 
   return (fs::path(dir_) / sub / name).string();
 }
 
-void SequenceWriter::add(double t_s, const sim::CameraImage& img, const Eigen::Isometry3d& X_WC) {
+void SequenceWriter::write(const Frame& fr) {
+  const double t_s = fr.t_s;
+  const sim::CameraImage& img = fr.img;
+  const Eigen::Isometry3d& X_WC = fr.X_WC;
   const int f = index_++;
   cv::Mat bgr;
   cv::cvtColor(img.rgb, bgr, cv::COLOR_RGB2BGR);
@@ -141,14 +205,14 @@ void SequenceWriter::add(double t_s, const sim::CameraImage& img, const Eigen::I
                 row);
     sheet_.push_back(row);
   }
-  prev_.rgb = img.rgb.clone();
-  prev_.depth_m = img.depth_m.clone();
-  prev_.instances = img.instances.clone();
+  prev_ = img;  // the frame's own copies (add() made them)
   prev_X_WC_ = X_WC;
   prev_t_ = t_s;
 }
 
 int SequenceWriter::finish() {
+  stop();
+  rethrow_writer_error();
   // OpenCV's FileStorage in memory (it cannot report a failed write), then a checked write
   cv::FileStorage fsw(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fsw << "image_width" << K_.width << "image_height" << K_.height;

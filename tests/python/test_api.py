@@ -105,6 +105,23 @@ def test_bad_input_is_an_exception_that_names_its_place(tmp_path):
         ep.step(1.0, 0.0)
 
 
+def test_commands_and_images_out_of_their_range_are_refused():
+    ep = roverloop.Episode(roverloop.Scenario.load(ROCK_AHEAD))
+    obs = ep.reset()
+    for forward, turn in ((1.5, 0.0), (float("nan"), 0.0), (0.0, -2.0)):
+        with pytest.raises(ValueError, match=r"-1 \.\. 1"):
+            ep.step(forward, turn)
+    nav = ep.navigator()
+    with pytest.raises(ValueError, match="uint8"):
+        nav.step(obs.gray.astype(np.float32) / 255, obs.t_s)
+    with pytest.raises(ValueError, match="uint8"):
+        nav.step(obs.rgb, obs.t_s)
+    assert ep.step(nav.step(obs.gray, obs.t_s))[1] is None  # the episode goes on
+    with pytest.raises(ValueError, match="goal.kind = target"):
+        roverloop.Scenario.load(str(SOURCE / "scenarios" / "target_rock.yaml"),
+                                ["drive.mode=python", "drive.python=m:f"])
+
+
 def test_ground_truth_equals_the_files_of_record(tmp_path):
     frames = 4
     done = cli("record", ROCK_AHEAD, "--frames", frames, "--no-video", "--npy", "--out",
@@ -163,7 +180,8 @@ def write_driver(folder, body):
     ("return 1.0, 0.0", None),
     ("return 1 / 0", "raised ZeroDivisionError"),
     ("return 'ahead'", "not \\(forward, turn\\)"),
-    ("return float('nan'), 0.0", "non-finite"),
+    ("return float('nan'), 0.0", r"each a finite number in -1 \.\. 1"),
+    ("return 2.0, 0.0", r"returned \(2\.0+, 0\.0+\); return \(forward, turn\)"),
 ])
 def test_a_python_driver_in_run_and_its_errors(tmp_path, body, message):
     scenario = write_driver(tmp_path, body)
@@ -176,6 +194,21 @@ def test_a_python_driver_in_run_and_its_errors(tmp_path, body, message):
     assert done.returncode == 2, done.stderr
     assert "s.yaml: drive.python = 'driver:policy' at frame 0" in done.stderr
     assert re.search(message, done.stderr), done.stderr
+    assert done.stderr.count("\n") == 1, "not one line: " + done.stderr
+
+
+def test_record_runs_a_python_driver_for_several_sequences(tmp_path):
+    """One interpreter for the command: NumPy is imported once, not once per sequence."""
+    (tmp_path / "driver.py").write_text(
+        "import numpy as np\n\ndef policy(obs):\n    return 1.0, float(np.tanh(0.0))\n")
+    (tmp_path / "s.yaml").write_text(
+        f"base: {ROCK_AHEAD}\ndrive: {{mode: python, python: 'driver:policy'}}\n")
+    done = cli("record", tmp_path / "s.yaml", "--seeds", "0..2", "--frames", 3, "--no-video",
+               "--out", tmp_path / "rec")
+    assert done.returncode == 0, done.stderr
+    metas = sorted((tmp_path / "rec").glob("*/meta.json"))
+    assert len(metas) == 3
+    assert all(json.loads(m.read_text())["frames"] == 3 for m in metas)
 
 
 def test_a_missing_python_module_is_one_clear_error(tmp_path):
