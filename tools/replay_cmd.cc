@@ -2,24 +2,30 @@
 // built-in synthetic sequence. Writes perception.jsonl, overlay.mp4 (and PNGs) and a summary.
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
+#include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "nav/navigator.h"
 #include "nav/overlay.h"
+#include "sim/scenario_file.h"
 #include "tools/cli_checks.h"
 #include "tools/commands.h"
 #include "tools/frame_source.h"
 #include "tools/output_file.h"
 #include "tools/perception_log.h"
 #include "tools/run_status.h"
+#include "tools/scenario_io.h"
 #include "tools/synthetic.h"
 #include "tools/video_writer.h"
 
@@ -54,6 +60,10 @@ class SyntheticSource : public FrameSource {
 
 struct ReplayOptions {
   std::vector<std::string> inputs;
+  std::string scenario;  // its nav section
+  std::vector<std::string> set;
+  std::string camera;  // camera.yaml: intrinsics
+  std::string gyro;    // gyro.csv: t_s,wx_radps,wy_radps,wz_radps
   std::string synthetic = "left";
   std::vector<double> target;
   double fps = 7.0;
@@ -121,9 +131,138 @@ void set_target(const ReplayOptions& o, cv::Size size, nav::Navigator& navigator
       cv::Point2f(static_cast<float>(o.target[0]), static_cast<float>(o.target[1])));
 }
 
+// What replay reads of a scenario file: its nav section only.
+struct NavOnly {
+  nav::NavParams nav;
+};
+template <class V>
+void visit_fields(NavOnly& p, V& v) {
+  v.group("nav", p.nav);
+}
+
+// The navigator's parameters: the paper's defaults, or the --scenario file's nav section, then
+// the nav.* overrides, checked.
+nav::NavParams replay_params(const ReplayOptions& o) {
+  for (const std::string& s : o.set)
+    if (s.rfind("nav.", 0) != 0)
+      throw InputError("--set " + s + ": replay runs the navigator alone and takes nav.* only");
+  if (!o.scenario.empty()) return load_scenario(o.scenario, o.set, false).nav;
+  try {
+    const std::vector<sim::ScenarioLayer> defaults{{"--set", YAML::Node(YAML::NodeType::Map)}};
+    NavOnly p = sim::read_scenario<NavOnly>(sim::apply_overrides(defaults, o.set), "--set");
+    nav::check(p.nav, "nav");
+    return p.nav;
+  } catch (const sim::ScenarioError& e) {
+    throw InputError(e.what());
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string("--set: ") + e.what());
+  }
+}
+
+// --camera: the intrinsics in the camera.yaml format that `record` writes (OpenCV FileStorage:
+// image_width, image_height, camera_matrix).
+void read_camera(const std::string& path, cv::Size image, nav::CameraParams& cam) {
+  if (path.empty()) return;
+  const std::string fix = " (give the camera.yaml that `roverloop record` writes, or one like it)";
+  if (!fs::is_regular_file(path)) throw InputError(path + ": no such camera file" + fix);
+  cv::Mat K;
+  int width = 0, height = 0;
+  try {
+    cv::FileStorage in(path, cv::FileStorage::READ);
+    in["camera_matrix"] >> K;
+    in["image_width"] >> width;
+    in["image_height"] >> height;
+  } catch (const cv::Exception&) {
+    throw InputError(path + ": not an OpenCV YAML camera file" + fix);
+  }
+  if (K.rows != 3 || K.cols != 3 || K.depth() != CV_64F)
+    throw InputError(path + ": camera_matrix is missing or not 3x3" + fix);
+  if (width != image.width || height != image.height)
+    throw InputError(path + ": the camera is " + std::to_string(width) + "x" +
+                     std::to_string(height) + " but the images are " + std::to_string(image.width) +
+                     "x" + std::to_string(image.height));
+  cam.fx_px = K.at<double>(0, 0);
+  cam.fy_px = K.at<double>(1, 1);
+  cam.cx_px = K.at<double>(0, 2);
+  cam.cy_px = K.at<double>(1, 2);
+  if (!(cam.fx_px > 0) || !(cam.fy_px > 0) || !std::isfinite(cam.cx_px) ||
+      !std::isfinite(cam.cy_px))
+    throw InputError(path + ": camera_matrix needs positive, finite focal lengths" + fix);
+}
+
+// --gyro: a rate gyro's samples in the camera frame (x right, y down, z forward), in time order.
+struct GyroSample {
+  double t_s;
+  cv::Vec3d w;
+};
+
+std::vector<GyroSample> read_gyro(const std::string& path) {
+  std::vector<GyroSample> v;
+  if (path.empty()) return v;
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": no such gyro file (CSV: t_s,wx_radps,wy_radps,wz_radps)");
+  std::string line;
+  int n = 0;
+  const std::string header = "t_s,wx_radps,wy_radps,wz_radps";
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (n == 1) {
+      if (line != header)
+        throw InputError(path + ":1: the header must be " + header + " (got '" + line + "')");
+      continue;
+    }
+    if (line.empty()) continue;
+    std::array<double, 4> x{};
+    std::istringstream row(line);
+    bool ok = true;
+    for (size_t i = 0; i < x.size() && ok; ++i) {
+      std::string cell;
+      ok = static_cast<bool>(std::getline(row, cell, ','));
+      size_t used = 0;
+      try {
+        x[i] = std::stod(cell, &used);
+      } catch (const std::exception&) {
+        ok = false;
+      }
+      ok = ok && used == cell.size() && std::isfinite(x[i]);
+    }
+    std::string rest;
+    if (!ok || std::getline(row, rest))
+      throw InputError(path + ":" + std::to_string(n) + ": '" + line +
+                       "' is not four finite numbers t_s,wx_radps,wy_radps,wz_radps");
+    if (!v.empty() && x[0] <= v.back().t_s)
+      throw InputError(path + ":" + std::to_string(n) + ": t_s " + std::to_string(x[0]) +
+                       " must be later than the row before it");
+    v.push_back({x[0], cv::Vec3d(x[1], x[2], x[3])});
+  }
+  if (v.empty()) throw InputError(path + ": no samples after the header");
+  return v;
+}
+
+// The gyro's mean rate over a frame interval (t0, t1], as an integrating gyro reports it; the
+// sample nearest t1 when none falls inside.
+cv::Vec3d mean_rate(const std::vector<GyroSample>& g, double t0, double t1) {
+  cv::Vec3d sum(0, 0, 0);
+  int n = 0;
+  for (const GyroSample& s : g)
+    if (s.t_s > t0 && s.t_s <= t1) {
+      sum += s.w;
+      ++n;
+    }
+  if (n > 0) return sum / n;
+  const auto nearest = std::min_element(g.begin(), g.end(), [t1](const auto& a, const auto& b) {
+    return std::abs(a.t_s - t1) < std::abs(b.t_s - t1);
+  });
+  return nearest->w;
+}
+
 int run_replay(const ReplayOptions& o) {
+  nav::NavParams params = replay_params(o);
+  const std::vector<GyroSample> gyro = read_gyro(o.gyro);
   const std::unique_ptr<FrameSource> src = replay_source(o);
-  nav::Navigator navigator(nav::NavParams{});
+  read_camera(o.camera, src->size(), params.camera);
+  nav::Navigator navigator(params);
   set_target(o, src->size(), navigator);
 
   fs::create_directories(o.out);
@@ -140,9 +279,12 @@ int run_replay(const ReplayOptions& o) {
   SourceFrame f;
   cv::Mat overlay;
   const bool tty = isatty(fileno(stderr));
+  double prev_t = 0;
   while ((o.max_frames <= 0 || stats.frames < o.max_frames) && src->next(f)) {
-    const nav::Decision& d =
-        navigator.step({f.gray, f.t_s, std::nullopt, std::nullopt, std::nullopt});
+    nav::Frame frame{f.gray, f.t_s, std::nullopt, std::nullopt, std::nullopt};
+    if (!gyro.empty() && stats.frames > 0) frame.gyro_radps = mean_rate(gyro, prev_t, f.t_s);
+    prev_t = f.t_s;
+    const nav::Decision& d = navigator.step(frame);
     log << perception_json(d).dump() << '\n';
     if (!o.no_video || o.frames_png) {
       nav::draw_overlay(f.bgr, d, overlay);
@@ -179,6 +321,17 @@ void add_replay_command(CLI::App& app, int& exit_code) {
       "Run the navigator on a video file, a folder of images (sorted by name) or "
       "image files; with no input, on a built-in synthetic sequence");
   c->add_option("inputs", o->inputs, "a video file, a folder of images, or two or more images");
+  c->add_option("--scenario", o->scenario,
+                "take the navigator's parameters from this scenario file's nav section "
+                "(default: the paper's values)");
+  c->add_option("--set", o->set,
+                "override a navigator field: nav.path.to.field=value (repeatable)");
+  c->add_option("--camera", o->camera,
+                "camera.yaml with the intrinsics (the format `record` writes; default: "
+                "nav.camera's)");
+  c->add_option("--gyro", o->gyro,
+                "gyro.csv with columns t_s,wx_radps,wy_radps,wz_radps in the camera frame (x "
+                "right, y down, z forward), for de-rotation (nav.derotate)");
   c->add_option("--synthetic", o->synthetic,
                 "with no input: the built-in sequence's rock side (left or right)")
       ->capture_default_str();

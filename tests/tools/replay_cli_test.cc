@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -166,3 +167,65 @@ TEST(ReplayCli, AFailureHalfwayLeavesNoOutputThatLooksWhole) {
 }
 
 }  // namespace
+
+// The navigator's parameters, the camera and the gyro of a real log come from the command line.
+TEST(ReplayCli, NavigatorParametersCameraAndGyroComeFromTheCommandLine) {
+  const fs::path d = fresh_dir("params");
+  const std::string base = "replay --no-video --out ";
+  // nav.* overrides on the paper's values
+  CliRun r = run(base + (d / "few").string() + " --set nav.corners.max_corners=12");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const auto& j : read_jsonl(d / "few" / "perception.jsonl"))
+    EXPECT_LE(j["corners"].size(), 12u);
+  // a scenario's nav section
+  r = run(base + (d / "robust").string() + " --scenario " + ROVERLOOP_SOURCE_DIR +
+          "/scenarios/rock_ahead.yaml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  // a gyro turning the camera: de-rotation changes what the navigator measures
+  {
+    std::ofstream g(d / "gyro.csv");
+    g << "t_s,wx_radps,wy_radps,wz_radps\n";
+    for (int i = 0; i <= 200; ++i) g << 0.05 * i << ",0,0.2,0\n";
+  }
+  const std::string derotate = " --set nav.derotate.enabled=true";
+  ASSERT_EQ(run(base + (d / "still").string() + derotate).status, 0);
+  r = run(base + (d / "turning").string() + derotate + " --gyro " + (d / "gyro.csv").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto still = read_jsonl(d / "still" / "perception.jsonl");
+  const auto turning = read_jsonl(d / "turning" / "perception.jsonl");
+  ASSERT_EQ(still.size(), turning.size());
+  EXPECT_EQ(still[0], turning[0]);  // no gyro rate on the first frame
+  EXPECT_NE(still[5], turning[5]);
+  // the camera's intrinsics in record's camera.yaml format
+  {
+    cv::FileStorage cam((d / "camera.yaml").string(), cv::FileStorage::WRITE);
+    cam << "image_width" << 352 << "image_height" << 280;
+    cam << "camera_matrix" << (cv::Mat_<double>(3, 3) << 300, 0, 176, 0, 300, 140, 0, 0, 1);
+  }
+  r = run(base + (d / "camera").string() + " --camera " + (d / "camera.yaml").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+}
+
+TEST(ReplayCli, BadParametersAndSensorFilesAreOneClearError) {
+  const fs::path d = fresh_dir("params_bad");
+  const std::string o = " --no-video --out " + (d / "out").string();
+  expect_error("replay --set world.terrain.size_m=5" + o, "takes nav.* only");
+  expect_error("replay --set nav.corners.max_corners=0" + o, "out of range");
+  expect_error("replay --set nav.corners.maxcorners=3" + o, "unknown key 'nav.corners.maxcorners'");
+  expect_error("replay --gyro " + (d / "none.csv").string() + o, "no such gyro file");
+  std::ofstream(d / "header.csv") << "t,wx,wy,wz\n0,0,0,0\n";
+  expect_error("replay --gyro " + (d / "header.csv").string() + o, "header.csv:1: the header");
+  std::ofstream(d / "row.csv") << "t_s,wx_radps,wy_radps,wz_radps\n0,0,0,0\n0.1,x,0,0\n";
+  expect_error("replay --gyro " + (d / "row.csv").string() + o, "row.csv:3:");
+  std::ofstream(d / "order.csv") << "t_s,wx_radps,wy_radps,wz_radps\n0.2,0,0,0\n0.1,0,0,0\n";
+  expect_error("replay --gyro " + (d / "order.csv").string() + o, "must be later");
+  expect_error("replay --camera " + (d / "none.yaml").string() + o, "no such camera file");
+  {
+    cv::FileStorage cam((d / "small.yaml").string(), cv::FileStorage::WRITE);
+    cam << "image_width" << 64 << "image_height" << 48;
+    cam << "camera_matrix" << cv::Mat::eye(3, 3, CV_64F);
+  }
+  expect_error("replay --camera " + (d / "small.yaml").string() + o, "but the images are 352x280");
+  std::ofstream(d / "junk.yaml") << "image_width: [unclosed\n";
+  expect_error("replay --camera " + (d / "junk.yaml").string() + o, "junk.yaml:");
+}
