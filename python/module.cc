@@ -119,7 +119,7 @@ class Episode {
   py::tuple step(const Decision& d) {
     if (!ep_) throw std::runtime_error("Episode.step: call reset() first");
     if (ep_->done())
-      throw std::runtime_error("Episode.step: the episode has ended (" + ep_->result().outcome +
+      throw std::runtime_error("Episode.step: the episode has ended (" + ep_->outcome() +
                                "); call reset() for a new one");
     ep_->add_driver_time(seconds_since(returned_));  // the driver's time since the last step
     py::dict info;
@@ -140,9 +140,8 @@ class Episode {
     info["behaviour"] = nav::to_string(r.behaviour);
     py::object outcome = py::none();
     if (ep_->done()) {
-      const sim::EpisodeResult res = ep_->result();
-      outcome = py::str(res.outcome);
-      info["cause"] = res.cause;
+      outcome = py::str(ep_->outcome());
+      info["cause"] = ep_->cause();
     }
     py::tuple result =
         py::make_tuple(fresh ? py::cast(observe()) : py::cast(last_obs_), outcome, info);
@@ -177,7 +176,7 @@ class Episode {
   }
 
   py::object outcome() const {
-    return ep_ && ep_->done() ? py::object(py::str(ep_->result().outcome)) : py::none();
+    return ep_ && ep_->done() ? py::object(py::str(ep_->outcome())) : py::none();
   }
   const Scenario& scenario() const { return sc_; }
 

@@ -181,11 +181,13 @@ struct Episode::Loop {
       : wall0(Clock::now()),
         world(s),
         camera(s.camera, world, derive_seed(static_cast<uint64_t>(s.seed), "camera")),
-        outputs(o) {}
+        outputs(o),
+        scripted(s.drive.mode == "script") {}
   Clock::time_point wall0;  // before the world is built: set-up counts in the wall time
   World world;
   Renderer camera;
   Renderer::Outputs outputs;
+  bool scripted;  // drive.script drives the tracks
   struct Pending {
     int64_t apply_tick;
     nav::Command command;
@@ -261,7 +263,7 @@ const Intrinsics& Episode::intrinsics() const { return loop_->camera.intrinsics(
 
 void Episode::follow_script() {  // the script drives; a driver still sees and logs every frame
   Loop& L = *loop_;
-  if (s_.drive.mode != "script") return;
+  if (!L.scripted) return;
   const double t = L.world.time_s();
   while (L.next_script < s_.drive.script.size() && s_.drive.script[L.next_script].t_s <= t) {
     L.command = {s_.drive.script[L.next_script].forward, s_.drive.script[L.next_script].turn};
@@ -300,7 +302,7 @@ const TrajectoryRow& Episode::decide(const nav::Decision& d) {
   Loop& L = *loop_;
   const RoverState& st = L.world.rover();
   const double t = L.world.time_s();
-  const bool scripted = s_.drive.mode == "script";
+  const bool scripted = L.scripted;
   if (!scripted) L.pending.push_back({L.tick + L.latency, d.command});
   if (d.behaviour == nav::Behaviour::kAvoid && L.last_behaviour != nav::Behaviour::kAvoid)
     ++res_.metrics.avoidance_manoeuvres;

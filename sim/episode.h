@@ -113,6 +113,8 @@ class Episode {
   // Ends the episode now with this outcome (an observer's stop).
   void end(const char* outcome, std::string cause);
   bool done() const { return !res_.outcome.empty(); }
+  const std::string& outcome() const { return res_.outcome; }  // empty until done()
+  const std::string& cause() const { return res_.cause; }
   // Time spent in the driver, for the timing figures.
   void add_driver_time(double s) { t_nav_ += s; }
   // The result so far; complete once done().

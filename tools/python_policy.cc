@@ -91,23 +91,23 @@ PythonPolicy::~PythonPolicy() {
 nav::Command PythonPolicy::operator()(const nav::Frame& sensors, const sim::CameraImage& image) {
   Impl& p = *impl_;
   const int64_t frame = p.frame++;
-  const std::string at = p.where + " at frame " + std::to_string(frame);
+  const auto at = [&] { return p.where + " at frame " + std::to_string(frame); };
   py::object r;
   try {
     r = p.function(python::make_observation(frame, sensors, image));
   } catch (const py::error_already_set& e) {
-    throw InputError(at + " raised " + describe(e));
+    throw InputError(at() + " raised " + describe(e));
   }
   std::pair<double, double> c;
   try {
     c = r.cast<std::pair<double, double>>();
   } catch (const py::cast_error&) {
-    throw InputError(at + ": returned " + std::string(py::repr(r)) +
+    throw InputError(at() + ": returned " + std::string(py::repr(r)) +
                      ", not (forward, turn): return two numbers");
   }
   for (const double v : {c.first, c.second})
     if (!std::isfinite(v) || std::abs(v) > 1)
-      throw InputError(at + ": returned (" + std::to_string(c.first) + ", " +
+      throw InputError(at() + ": returned (" + std::to_string(c.first) + ", " +
                        std::to_string(c.second) +
                        "); return (forward, turn), each a finite number in -1 .. 1");
   return {c.first, c.second};

@@ -241,20 +241,19 @@ std::vector<GyroSample> read_gyro(const std::string& path) {
 }
 
 // The gyro's mean rate over a frame interval (t0, t1], as an integrating gyro reports it; the
-// sample nearest t1 when none falls inside.
+// sample nearest t1 when none falls inside. The samples are in time order: binary searches.
 cv::Vec3d mean_rate(const std::vector<GyroSample>& g, double t0, double t1) {
-  cv::Vec3d sum(0, 0, 0);
-  int n = 0;
-  for (const GyroSample& s : g)
-    if (s.t_s > t0 && s.t_s <= t1) {
-      sum += s.w;
-      ++n;
-    }
-  if (n > 0) return sum / n;
-  const auto nearest = std::min_element(g.begin(), g.end(), [t1](const auto& a, const auto& b) {
-    return std::abs(a.t_s - t1) < std::abs(b.t_s - t1);
-  });
-  return nearest->w;
+  const auto later = [](double t, const GyroSample& s) { return t < s.t_s; };
+  const auto first = std::upper_bound(g.begin(), g.end(), t0, later);
+  const auto end = std::upper_bound(first, g.end(), t1, later);
+  if (first != end) {
+    cv::Vec3d sum(0, 0, 0);
+    for (auto s = first; s != end; ++s) sum += s->w;
+    return sum / static_cast<double>(end - first);
+  }
+  if (end == g.end()) return g.back().w;
+  if (end == g.begin()) return g.front().w;
+  return t1 - (end - 1)->t_s <= end->t_s - t1 ? (end - 1)->w : end->w;
 }
 
 int run_replay(const ReplayOptions& o) {

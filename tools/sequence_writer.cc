@@ -96,24 +96,24 @@ void SequenceWriter::stop() {
 }
 
 void SequenceWriter::run() {
+  std::unique_lock lock(mutex_);
   for (;;) {
-    std::unique_lock lock(mutex_);
     changed_.wait(lock, [&] { return !queue_.empty() || closing_ || abort_; });
-    if (abort_ || (queue_.empty() && closing_)) return;
-    Frame fr = std::move(queue_.front());
+    if (abort_ || queue_.empty()) return;  // aborted, or closing with nothing left
+    const Frame fr = std::move(queue_.front());
     lock.unlock();
-    bool failed = false;
+    std::exception_ptr error;
     try {
       write(fr);
     } catch (...) {
-      lock.lock();
-      error_ = std::current_exception();
-      failed = true;
+      error = std::current_exception();
     }
-    if (!lock.owns_lock()) lock.lock();
-    queue_.pop_front();
-    if (failed) abort_ = true;  // no frame after a failed one: the sequence would have a gap
-    lock.unlock();
+    lock.lock();
+    queue_.pop_front();  // only now: the frame under way counts against the queue's bound
+    if (error) {
+      error_ = error;
+      abort_ = true;  // no frame after a failed one: the sequence would have a gap
+    }
     changed_.notify_all();
   }
 }
