@@ -1,6 +1,7 @@
 #include "sim/renderer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -19,7 +20,7 @@ struct Renderer::Gl {
   render::SceneGeometry scene;
   render::LightMap light;
   cv::Mat rgba;     // CV_8UC4, top row first (the view is drawn upside down)
-  cv::Mat surface;  // CV_32FC4 pass 1's surface (ground truth), top row first
+  cv::Mat surface;  // CV_32FC2 pass 1's surface (ground truth), top row first
   cv::Mat accum;    // CV_32FC4 sub-frame colour sum (motion blur)
   Gl(int w, int h) : context(w, h), passes(w, h) {}
 };
@@ -73,15 +74,38 @@ void Renderer::read_ground_truth(CameraImage& out) const {
   out.depth_m.create(h, w, CV_32F);
   out.instances.create(h, w, CV_16U);
   for (int r = 0; r < h; ++r) {
-    const cv::Vec4f* surface = gl_->surface.ptr<cv::Vec4f>(r);
+    const cv::Vec2f* surface = gl_->surface.ptr<cv::Vec2f>(r);
     float* dep = out.depth_m.ptr<float>(r);
     uint16_t* id = out.instances.ptr<uint16_t>(r);
     for (int c = 0; c < w; ++c) {
-      id[c] = static_cast<uint16_t>(std::lround(surface[c][3]));
-      dep[c] = id[c] == kSkyId ? 0.f : surface[c][2];
+      id[c] = static_cast<uint16_t>(surface[c][1]);  // the code's integer part (it is >= 0)
+      dep[c] = id[c] == kSkyId ? 0.f : surface[c][0];
     }
   }
 }
+
+namespace {
+
+// Adds the time since the last lap to a stage's sum, when timing is on (after glFinish when the
+// stage was the GL's).
+class StageClock {
+ public:
+  explicit StageClock(bool on) : on_(on), t_(now()) {}
+  void lap(double& us, bool gl = false) {
+    if (!on_) return;
+    if (gl) glFinish();
+    const auto t = now();
+    us += std::chrono::duration<double, std::micro>(t - t_).count();
+    t_ = t;
+  }
+
+ private:
+  static std::chrono::steady_clock::time_point now() { return std::chrono::steady_clock::now(); }
+  bool on_;
+  std::chrono::steady_clock::time_point t_;
+};
+
+}  // namespace
 
 // Sub-frames (motion blur), readback, the lens, radial distortion, the sensor.
 void Renderer::render(const View& open, const View& close, CameraImage& out, Outputs outputs) {
@@ -89,6 +113,8 @@ void Renderer::render(const View& open, const View& close, CameraImage& out, Out
   const bool ground_truth = outputs == Outputs::kGroundTruth;
   gl_->context.make_current();  // another renderer may have drawn last
   triangles_ = {};
+  times_ = {};
+  StageClock clock(timed_);
   gl_->rgba.create(h, w, CV_8UC4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   const int subframes = std::max(1, p_.motion_blur_subframes);
@@ -112,17 +138,20 @@ void Renderer::render(const View& open, const View& close, CameraImage& out, Out
     triangles_.terrain += drawn.terrain;
     triangles_.rocks += drawn.rocks;
     triangles_.rover += drawn.rover;
+    clock.lap(times_.geometry_us, true);
     passes.shade(gl_->light, p_, view_.pinhole, v.X_WC);
+    clock.lap(times_.shade_us, true);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, passes.colour_fbo());
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, gl_->rgba.data);
     if (ground_truth && last) {
-      gl_->surface.create(h, w, CV_32FC4);
+      gl_->surface.create(h, w, CV_32FC2);
       glBindFramebuffer(GL_READ_FRAMEBUFFER, passes.surface_fbo());
       glReadBuffer(GL_COLOR_ATTACHMENT0);
-      glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, gl_->surface.data);
+      glReadPixels(0, 0, w, h, GL_RG, GL_FLOAT, gl_->surface.data);
     }
     if (subframes > 1) cv::accumulate(gl_->rgba, gl_->accum);
+    clock.lap(times_.readback_us);
   }
   cv::Mat colour = gl_->rgba;  // CV_8UC4, or CV_32FC4 with motion blur
   if (subframes > 1) colour = gl_->accum * (1.0 / subframes);
@@ -133,6 +162,7 @@ void Renderer::render(const View& open, const View& close, CameraImage& out, Out
     out.instances.release();
   }
   colour = sensor_.lens(colour);  // before the sensor, in the rendered pinhole image
+  clock.lap(times_.lens_us);
   const cv::Mat& map = view_.map;
   if (!map.empty()) {  // radial distortion: resample the wide pinhole render
     cv::Mat c2;
@@ -149,6 +179,7 @@ void Renderer::render(const View& open, const View& close, CameraImage& out, Out
     }
   }
   sensor_.expose(colour, out);
+  clock.lap(times_.sensor_us);
 }
 
 }  // namespace roverloop::sim

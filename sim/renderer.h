@@ -60,6 +60,14 @@ class Renderer {
   };
   // Triangles drawn for the last frame (all sub-frames).
   const Triangles& last_triangles() const { return triangles_; }
+  // Wall time of the last frame's stages (all sub-frames), microseconds, measured only after
+  // set_timed(true): the renderer then waits for the GL (glFinish) after each pass, which costs
+  // a little, so the closed loop does not time them.
+  struct StageTimes {
+    double geometry_us = 0, shade_us = 0, readback_us = 0, lens_us = 0, sensor_us = 0;
+  };
+  void set_timed(bool on) { timed_ = on; }
+  const StageTimes& last_times() const { return times_; }
 
  private:
   struct Gl;
@@ -70,6 +78,8 @@ class Renderer {
                       // map from K_'s pixels into it
   Eigen::Isometry3d X_BC_;
   Triangles triangles_;
+  bool timed_ = false;
+  StageTimes times_;
   std::unique_ptr<Gl> gl_;
   std::string info_;
   SensorModel sensor_;

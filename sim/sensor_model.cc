@@ -10,7 +10,7 @@ namespace roverloop::sim {
 
 SensorModel::SensorModel(const CameraParams& p, uint64_t seed) : p_(p), noise_(seed) {
   std::normal_distribution<float> normal(0.f, 1.f);
-  normal_table_.resize(65536);
+  normal_table_.resize(4096);
   for (float& z : normal_table_) z = normal(noise_);
   for (int level = 0; level < 256; ++level)
     sigma_of_level_.push_back(static_cast<float>(
@@ -36,7 +36,7 @@ void SensorModel::expose(const cv::Mat& colour, CameraImage& out) {
     CV_Error(cv::Error::StsUnsupportedFormat, "sensor: colour must be CV_8U or CV_32F");
 }
 
-// Standard normal draws come from the table, indexed by 16 bits of a hash of (this frame's key
+// Standard normal draws come from the table, indexed by 12 bits of a hash of (this frame's key
 // from the generator, pixel): one hash gives a pixel's three draws.
 template <class T>
 void SensorModel::expose(const T* colour, int channels, CameraImage& out) {
@@ -59,8 +59,8 @@ void SensorModel::expose(const T* colour, int channels, CameraImage& out) {
         float v = static_cast<float>(src[channels * c + k]) * gain;
         if (noisy) {
           const int level = std::clamp(static_cast<int>(v), 0, 255);
-          v += sigma[level] * table[bits & 0xffff];
-          bits >>= 16;
+          v += sigma[level] * table[bits & 0xfff];
+          bits >>= 12;
         }
         q[k] = static_cast<int>(std::clamp(v, 0.f, 255.f) + 0.5f);
         dst[3 * c + k] = static_cast<unsigned char>(q[k]);

@@ -37,7 +37,7 @@ class SensorModel {
   void expose(const T* colour, int channels, CameraImage& out);
   CameraParams p_;
   std::mt19937_64 noise_;
-  std::vector<float> normal_table_;    // 65536 standard normal draws
+  std::vector<float> normal_table_;    // 4096 standard normal draws (16 KB: in the L1 cache)
   std::vector<float> sigma_of_level_;  // noise sigma (grey) by signal level 0..255
   cv::Mat blurred_;                    // colour after the lens blur
 };

@@ -101,15 +101,14 @@ class Batch {
   std::vector<const void*>& offsets_;
 };
 
-// A pass-1 program in use with its view; `model` (objects only) also sets the sun and material.
+// A pass-1 program in use with its view; `model` (objects only) also sets the sun.
 void use(Program& prog, const GlDraw& d, const Eigen::Matrix4f& view_projection,
-         const Eigen::Matrix4f* model, const Eigen::Vector3f& sun, int material) {
+         const Eigen::Matrix4f* model, const Eigen::Vector3f& sun) {
   glUseProgram(prog.id);
   glUniformMatrix4fv(prog("view_projection"), 1, GL_FALSE, view_projection.data());
   if (model) {
     glUniformMatrix4fv(prog("model"), 1, GL_FALSE, model->data());
     glUniform3f(prog("sun_dir"), sun.x(), sun.y(), sun.z());
-    glUniform1f(prog("material"), static_cast<float>(material));
   }
   glBindVertexArray(d.vao);
 }
@@ -121,6 +120,7 @@ Passes::Passes(int width, int height) {
       link(shaders::terrain_vertex, shaders::surface_fragment, "#define TERRAIN\n");
   object_program_.id = link(shaders::object_vertex, shaders::surface_fragment);
   shade_program_.id = link(shaders::shade_vertex, shaders::shade_fragment);
+  sky_program_.id = link(shaders::shade_vertex, shaders::shade_fragment, "#define SKY\n");
   glGenVertexArrays(1, &empty_vao_);
 
   // off-screen framebuffers. Pass 1: the surface texture and a depth buffer; pass 2: colour
@@ -134,14 +134,16 @@ Passes::Passes(int width, int height) {
   };
   glGenFramebuffers(1, &fbo_);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
-  surface_tex_ = new_texture(GL_RGBA32F, width, height, GL_RGBA, GL_FLOAT, GL_NEAREST);
+  surface_tex_ = new_texture(GL_RG32F, width, height, GL_RG, GL_FLOAT, GL_NEAREST);
   glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, surface_tex_, 0);
-  depth_rb_ = rb(GL_DEPTH_COMPONENT24, GL_DEPTH_ATTACHMENT);
+  depth_rb_ = rb(GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw std::runtime_error("renderer: the off-screen framebuffer is incomplete");
   glGenFramebuffers(1, &shade_fbo_);
   glBindFramebuffer(GL_FRAMEBUFFER, shade_fbo_);
   colour_rb_ = rb(GL_RGBA8, GL_COLOR_ATTACHMENT0);
+  // pass 1's depth, read (not written) by pass 2's depth test
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb_);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw std::runtime_error("renderer: the off-screen framebuffer is incomplete");
 }
@@ -149,7 +151,7 @@ Passes::Passes(int width, int height) {
 DrawCounts Passes::geometry(const SceneGeometry& scene, const CameraParams& p, const Intrinsics& K,
                             const Eigen::Isometry3d& X_WC, const Eigen::Isometry3d& X_WB) {
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
-  const float sky[4] = {0.f, kMaterialSky, 0.f, static_cast<float>(kSkyId)};
+  const float sky[4] = {0.f, static_cast<float>(kSkyId), 0.f, 0.f};  // (depth, code)
   glClearBufferfv(GL_COLOR, 0, sky);
   glClear(GL_DEPTH_BUFFER_BIT);
   const Eigen::Isometry3d X_CW = X_WC.inverse();
@@ -173,7 +175,7 @@ DrawCounts Passes::geometry(const SceneGeometry& scene, const CameraParams& p, c
   const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
   glEnable(GL_CULL_FACE);
   if (scene.rocks.count) {  // rocks first: they hide terrain
-    use(object_program_, scene.rocks, vp, &identity, sun, kMaterialRock);
+    use(object_program_, scene.rocks, vp, &identity, sun);
     for (const auto& [d, tile] : shown_) {
       const RockRuns runs = rocks_to_draw(*tile, d, fx, p.rock_min_px, p.rock_coarse_px);
       batch.add(runs.full, counts.rocks);
@@ -182,7 +184,7 @@ DrawCounts Passes::geometry(const SceneGeometry& scene, const CameraParams& p, c
     batch.flush();
   }
   Program& tp = terrain_program_;
-  use(tp, scene.terrain, vp, nullptr, sun, kMaterialTerrain);
+  use(tp, scene.terrain, vp, nullptr, sun);
   glUniform3f(tp("eye"), eye.x(), eye.y(), eye.z());
   glUniform1f(tp("morph_span"), kMorphFraction / (1 - kMorphFraction));
   for (const auto& [d, tile] : shown_)
@@ -190,7 +192,7 @@ DrawCounts Passes::geometry(const SceneGeometry& scene, const CameraParams& p, c
   batch.flush();
   glDisable(GL_CULL_FACE);  // the rover's mesh comes from a file: no winding is promised
   const Eigen::Matrix4f model = to_gl(X_WB);
-  use(object_program_, scene.rover, vp, &model, sun, kMaterialRover);
+  use(object_program_, scene.rover, vp, &model, sun);
   batch.add({0, scene.rover.count}, counts.rover);
   batch.flush();
   return counts;
@@ -201,7 +203,11 @@ void Passes::shade(const LightMap& light, const CameraParams& p, const Intrinsic
   const Eigen::Vector3f sun = sun_direction(p);
   const Eigen::Vector3f eye = X_WC.translation().cast<float>();
   glBindFramebuffer(GL_FRAMEBUFFER, shade_fbo_);
-  glDisable(GL_DEPTH_TEST);
+  // The full-screen triangle lies at the far depth: the ground's pixels pass GL_GREATER and the
+  // sky's (left at the cleared depth 1) GL_LEQUAL, so llvmpipe's early depth test skips whole
+  // blocks of sky in the costly ground shader, and the sky gets a program of its own.
+  glDepthMask(GL_FALSE);
+  glDepthFunc(GL_GREATER);
   Program& sp = shade_program_;
   glUseProgram(sp.id);
   const GLuint textures[] = {surface_tex_, light.texture};
@@ -213,11 +219,21 @@ void Passes::shade(const LightMap& light, const CameraParams& p, const Intrinsic
   }
   const Eigen::Vector4f& lm = light.xy;
   glUniform4f(sp("light_map_xy"), lm.x(), lm.y(), lm.z(), lm.w());
+  glUniform1f(sp("rover_id"), static_cast<float>(kRoverId));
   glUniform1f(sp("light_map_px"), static_cast<float>(p.light_map_px));
   glUniform1f(sp("pixel_rad"), static_cast<float>(1 / K.fx));
   glUniform3f(sp("sun_dir"), sun.x(), sun.y(), sun.z());
+  // the pebbles' sun: a dome's light against the flat ground's, and its shadow's offset (per
+  // unit of radius) away from the sun, 0.7 of the shadow a sphere would cast on flat ground
+  const float sun_z = std::max(sun.z(), 0.05f);
+  const Eigen::Vector2f away = (sun.head<2>() + Eigen::Vector2f::Constant(1e-6f)).normalized() *
+                               0.7f * sun.head<2>().norm() / sun_z;
+  glUniform1f(sp("sun_lit"), 1 / sun_z);
+  glUniform2f(sp("sun_away"), away.x(), away.y());
   glUniform2f(sp("fade"), static_cast<float>(p.texture_fade_start_px),
               static_cast<float>(p.texture_fade_end_px));
+  glUniform1f(sp("fade_per_px"),
+              static_cast<float>(1 / (p.texture_fade_start_px - p.texture_fade_end_px)));
   Eigen::Matrix3f K_inv = Eigen::Matrix3f::Identity();  // pixel -> camera ray with z = 1
   K_inv(0, 0) = static_cast<float>(1 / K.fx);
   K_inv(1, 1) = static_cast<float>(1 / K.fy);
@@ -227,12 +243,20 @@ void Passes::shade(const LightMap& light, const CameraParams& p, const Intrinsic
   glUniformMatrix3fv(sp("ray_of_pixel"), 1, GL_FALSE, ray_of_pixel.data());
   glUniform3f(sp("eye"), eye.x(), eye.y(), eye.z());
   glUniform3fv(sp("albedo"), 3, kAlbedo);
-  glUniform3f(sp("zenith"), kZenith.x(), kZenith.y(), kZenith.z());
   glUniform3f(sp("horizon"), kHorizon.x(), kHorizon.y(), kHorizon.z());
   glUniform1f(sp("haze"), static_cast<float>(p.haze_optical_depth));
   glBindVertexArray(empty_vao_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
-  glEnable(GL_DEPTH_TEST);
+
+  Program& sky = sky_program_;
+  glUseProgram(sky.id);
+  glDepthFunc(GL_LEQUAL);
+  glUniformMatrix3fv(sky("ray_of_pixel"), 1, GL_FALSE, ray_of_pixel.data());
+  glUniform3f(sky("zenith"), kZenith.x(), kZenith.y(), kZenith.z());
+  glUniform3f(sky("horizon"), kHorizon.x(), kHorizon.y(), kHorizon.z());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
 }
 
 }  // namespace roverloop::sim::render

@@ -1,7 +1,11 @@
 // One camera frame of the default world at 352x280 (draw + readback + sky + sensor noise), with
 // and without terrain level of detail and the baked shadow map. Run with LP_NUM_THREADS=1 or 2
-// (llvmpipe's rasteriser threads). Counters: triangles drawn per frame.
+// (llvmpipe's rasteriser threads). Counters: triangles drawn per frame, and the median split of a
+// frame into its stages (ms; the GL waited for after each pass).
 #include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <vector>
 
 #include "sim/ground_truth.h"
 #include "sim/renderer.h"
@@ -32,8 +36,24 @@ static void BM_RenderFrame(benchmark::State& st) {
     r.render(v, v, img, outputs);
     benchmark::DoNotOptimize(img.gray.data);
   }
+  // the split of a frame (glFinish after each GL pass), as the median of a few timed frames
+  r.set_timed(true);
+  std::vector<sim::Renderer::StageTimes> t(15);
+  for (auto& f : t) r.render(v, v, img, outputs), f = r.last_times();
+  auto median_ms = [&t](double sim::Renderer::StageTimes::*stage) {
+    std::vector<double> x;
+    for (const auto& f : t) x.push_back(f.*stage / 1000);
+    std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+    return x[x.size() / 2];
+  };
+  st.counters["geometry_ms"] = median_ms(&sim::Renderer::StageTimes::geometry_us);
+  st.counters["shade_ms"] = median_ms(&sim::Renderer::StageTimes::shade_us);
+  st.counters["readback_ms"] = median_ms(&sim::Renderer::StageTimes::readback_us);
+  st.counters["lens_ms"] = median_ms(&sim::Renderer::StageTimes::lens_us);
+  st.counters["sensor_ms"] = median_ms(&sim::Renderer::StageTimes::sensor_us);
   st.counters["terrain_tri"] = static_cast<double>(r.last_triangles().terrain);
   st.counters["rock_tri"] = static_cast<double>(r.last_triangles().rocks);
+  st.counters["rover_tri"] = static_cast<double>(r.last_triangles().rover);
 }
 BENCHMARK(BM_RenderFrame)
     ->ArgNames({"lod", "shadows", "gt"})
