@@ -12,6 +12,9 @@ void check(const NavParams& p, const std::string& prefix) {
     throw std::invalid_argument(prefix + ".preset = '" + p.preset + "' is not a preset; " +
                                 kNavPresets);
   config::check_ranges(p, prefix);  // every field, the stages' groups included, once
+  if (p.perception != "vision" && p.perception != "oracle")
+    throw std::invalid_argument(prefix + ".perception = '" + p.perception +
+                                "' is not a perception: vision or oracle");
   check_rules(p.corners, prefix + ".corners");
   check_rules(p.lk, prefix + ".lk");
   check_rules(p.avoid, prefix + ".avoid");
@@ -86,6 +89,10 @@ double us_since(Clock::time_point& t0) {
 
 const Decision& Navigator::step(const Frame& frame) {
   CV_Assert(!frame.gray.empty() && frame.gray.type() == CV_8UC1);
+  if (p_.perception == "oracle" && !frame.given)
+    throw std::invalid_argument(
+        "nav.perception = oracle: the navigator needs the oracle's perception with each frame, "
+        "which only the simulator's closed loop hands in (roverloop run, regress, sweep)");
   const auto start = Clock::now();
   auto t0 = start;
   Decision& d = d_;
@@ -111,15 +118,18 @@ const Decision& Navigator::step(const Frame& frame) {
   d.times.pyramid_us = us_since(t0);
 
   const TargetState& tg = d.target;
-  const bool track_target = tg.designated && tg.tracked && !tg.reached && have_prev_;
-  track(track_target);
-  derotate(frame, track_target);
-  d.times.track_us = us_since(t0);
-
-  foe_.estimate(d.flow, d.foe);
-  d.times.foe_us = us_since(t0);
-  feature_ttc(d.flow, d.foe, d.dt_s, p_.ttc, d.flow_ttc);
-  d.times.ttc_us = us_since(t0);
+  if (frame.given) {
+    take_given(*frame.given);
+  } else {
+    const bool track_target = tg.designated && tg.tracked && !tg.reached && have_prev_;
+    track(track_target);
+    derotate(frame, track_target);
+    d.times.track_us = us_since(t0);
+    foe_.estimate(d.flow, d.foe);
+    d.times.foe_us = us_since(t0);
+    feature_ttc(d.flow, d.foe, d.dt_s, p_.ttc, d.flow_ttc);
+    d.times.ttc_us = us_since(t0);
+  }
 
   cluster_and_time(frame);
   d.times.cluster_us = us_since(t0);
@@ -127,10 +137,11 @@ const Decision& Navigator::step(const Frame& frame) {
   arbitrate(frame);
   d.times.decide_us = us_since(t0);
 
-  // keep the tracked features; top up with new corners when too few remain
+  // keep the tracked features; top up with new corners when too few remain (given perception
+  // brings its own features every frame)
   features_.clear();
   for (const FlowVector& f : d.flow) features_.push_back(f.to);
-  redetect(frame.gray);
+  if (!frame.given) redetect(frame.gray);
   d.corners.assign(features_.begin(), features_.end());
   d.times.detect_us = us_since(t0);
 
@@ -168,6 +179,16 @@ void Navigator::track(bool track_target) {
     tg.tracked = status_.back() == TrackStatus::kOk;
     if (tg.tracked) tg.position = to_.back();
   }
+}
+
+// The caller's features, their TTC and FOE stand for this frame's tracking and estimates.
+void Navigator::take_given(const GivenPerception& g) {
+  Decision& d = d_;
+  CV_Assert(g.ttc.size() == g.flow.size() && g.obstacle.size() == g.flow.size());
+  d.flow.assign(g.flow.begin(), g.flow.end());
+  for (const FlowVector& f : g.flow) d.tracked_from.push_back(f.from);
+  d.flow_ttc.assign(g.ttc.begin(), g.ttc.end());
+  d.foe = g.foe;
 }
 
 // Where each start point would be after the camera's rotation alone.
@@ -209,6 +230,9 @@ void Navigator::cluster_and_time(const Frame& frame) {
     const double forward = frame.speed_mps ? *frame.speed_mps : p_.ground.speed_mps * last_forward_;
     d.speed_mps = camera_speed(p_.camera, forward, frame.gyro_radps ? &*frame.gyro_radps : nullptr);
     ground_.place(d.flow, d.flow_ttc, d.foe, d.speed_mps, d.flow_place, d.ground);
+    if (frame.given)  // the caller knows which features lie on obstacles
+      for (size_t i = 0; i < d.flow_place.size(); ++i)
+        d.flow_place[i].obstacle = frame.given->obstacle[i] != 0;
     obstacle_ttc_.assign(d.flow_ttc.begin(), d.flow_ttc.end());
     for (size_t i = 0; i < obstacle_ttc_.size(); ++i)
       obstacle_ttc_[i].ok = obstacle_ttc_[i].ok && d.flow_place[i].obstacle;

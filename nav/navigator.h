@@ -35,6 +35,9 @@ void visit_fields(DerotateParams& p, V& v) {
 
 struct NavParams {
   std::string preset = "paper";  // the values the fields start from (nav_preset)
+  // what feeds the behaviours: "vision" (the navigator's own tracking, FOE, TTC and ground
+  // model) or "oracle" (Frame::given: a simulator's ground truth handed in by the loop)
+  std::string perception = "vision";
   CornerParams corners;
   ClusterParams clusters;
   LkParams lk;
@@ -66,6 +69,10 @@ template <class V>
 void visit_fields(NavParams& p, V& v) {
   config::preset_field(v, {"preset", 0, 0, "", kNavPresets}, p.preset,
                        [&p](const std::string& name) { return nav_preset(name, p); });
+  v.field({"perception", 0, 0, "",
+           "vision (the navigator's own) or oracle (the simulator's true flow, FOE, TTC and "
+           "obstacles feed the same behaviours: the strategy's upper bound)"},
+          p.perception);
   v.group("corners", p.corners);
   v.group("clusters", p.clusters);
   v.group("lk", p.lk);
@@ -86,7 +93,18 @@ void visit_fields(NavParams& p, V& v) {
 // Throws std::invalid_argument naming the first bad field.
 void check(const NavParams& p, const std::string& prefix = "nav");
 
-// One frame as a camera delivers it. No ground truth travels with it.
+// Perception handed in by the caller instead of the navigator's own: features with where they
+// were a frame before, their TTC, whether each lies on an obstacle, and the FOE. The closed loop
+// fills it from the renderer's ground truth when nav.perception = oracle, so that the behaviours
+// are judged apart from the vision that usually feeds them.
+struct GivenPerception {
+  std::vector<FlowVector> flow;
+  std::vector<FeatureTtc> ttc;    // per flow vector
+  std::vector<uint8_t> obstacle;  // per flow vector: 1 on an obstacle, 0 on the ground
+  FoeResult foe;
+};
+
+// One frame as a camera delivers it. No ground truth travels with it, unless `given` is set.
 struct Frame {
   cv::Mat gray;  // CV_8UC1
   double t_s = 0.0;
@@ -98,6 +116,9 @@ struct Frame {
   // Odometry: the rover's forward speed (m/s) over the interval since the previous frame, for
   // the ground model (nav.ground); without it the speed is taken from the last command.
   std::optional<double> speed_mps;
+  // When set, replaces the navigator's tracking, FOE, TTC and ground model for this frame (the
+  // caller keeps it alive during step()).
+  const GivenPerception* given = nullptr;
 };
 
 struct ClusterInfo {
@@ -156,6 +177,7 @@ class Navigator {
   // The stages of step(), in order; each fills its part of d_.
   void track(bool track_target);                         // LK from the previous frame (+ target)
   void derotate(const Frame& frame, bool track_target);  // the gyro's rotation taken out
+  void take_given(const GivenPerception& g);             // the caller's perception instead
   void cluster_and_time(const Frame& frame);             // k-means, ground places, cluster TTCs
   void arbitrate(const Frame& frame);  // behaviours: avoid > track > heading > cruise
   void redetect(const cv::Mat& gray);

@@ -21,6 +21,7 @@ add_library(roverloop_sim STATIC
   render/passes.cc
   renderer.cc
   ground_truth.cc
+  oracle.cc
   scorecard.cc
   episode.cc)
 add_library(roverloop::sim ALIAS roverloop_sim)

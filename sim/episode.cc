@@ -6,6 +6,7 @@
 #include <deque>
 #include <sstream>
 
+#include "sim/oracle.h"
 #include "sim/random.h"
 
 namespace roverloop::sim {
@@ -55,6 +56,14 @@ void check(const Scenario& s, bool episode) {
                                 " needs the navigator's target tracking or stop, which a "
                                 "Python driver does not report: use circle, line or distance "
                                 "with drive.mode = python");
+  if (s.nav.perception == "oracle" && dr.mode == "python")
+    throw std::invalid_argument(
+        "nav.perception = oracle feeds the built-in navigator's behaviours, which a Python "
+        "driver replaces: use drive.mode = navigator");
+  if (s.nav.perception == "oracle" && k == "target")
+    throw std::invalid_argument(
+        "goal.kind = target needs the navigator to track the target in the image, which the "
+        "oracle (nav.perception = oracle) does not do: use nav.perception = vision");
   if (dr.mode == "script" && dr.script.empty())
     throw std::invalid_argument("drive.mode = script needs drive.script commands");
   for (size_t i = 1; i < dr.script.size(); ++i)
@@ -227,8 +236,7 @@ Episode::Episode(const Scenario& s, Renderer::Outputs outputs) : s_(s) {
     c.tilt_deg = s_.camera.tilt_deg;
     c.lever_m = s_.camera.mount_x_m;  // the body frame's origin is the turning centre
   }
-  const RoverParams& rp = s_.rover;
-  L.hazard = s_.limits.hazard_height_m > 0 ? s_.limits.hazard_height_m : rp.clearance_m;
+  L.hazard = hazard_height_m(s_);
   const double rate = s_.physics.rate_hz;
   L.max_ticks = static_cast<int64_t>(std::llround(s_.limits.max_time_s * rate));
   L.latency = static_cast<int64_t>(std::llround(s_.loop.nav_latency_s * rate));
@@ -464,18 +472,34 @@ EpisodeResult run_episode(const Scenario& s, const FrameObserver& observer,
     throw std::invalid_argument(
         "drive.mode = python needs a Python policy: run the scenario with `roverloop run` (it "
         "calls drive.python), or step it with roverloop.Episode");
-  Episode ep(s, outputs);
+  // the oracle reads each frame's depth and ids
+  const bool oracle = s.nav.perception == "oracle";
+  Episode ep(s, oracle ? Renderer::Outputs::kGroundTruth : outputs);
   if (ep.done()) return ep.result();  // the target was not in the first frame
   nav::Navigator navigator(ep.nav_params());
   if (const auto click = ep.target_click()) navigator.set_target(*click);
   nav::Decision external;
+  std::optional<Oracle> truth;
+  nav::GivenPerception given;
+  nav::Frame frame;
+  Eigen::Isometry3d prev_X_WC = ep.X_WC();
+  double prev_t = ep.sensors().t_s;
+  if (oracle) truth.emplace(s, ep.intrinsics(), ep.world());
   do {
     const auto n0 = Clock::now();
     const nav::Decision* d = &external;
-    if (policy)
+    if (policy) {
       external.command = policy(ep.sensors(), ep.image());
-    else
+    } else if (truth) {  // the behaviours on the ground truth of the camera's last motion
+      frame = ep.sensors();
+      truth->perceive(ep.image(), prev_X_WC, ep.X_WC(), frame.t_s - prev_t, given);
+      frame.given = &given;
+      d = &navigator.step(frame);
+      prev_X_WC = ep.X_WC();
+      prev_t = frame.t_s;
+    } else {
       d = &navigator.step(ep.sensors());
+    }
     ep.add_driver_time(seconds(Clock::now() - n0));
     const TrajectoryRow& row = ep.decide(*d);
     if (observer && !observer(ep.view(*d)) && !ep.done())

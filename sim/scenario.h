@@ -165,6 +165,12 @@ void visit_fields(Scenario& p, V& v) {
   v.group("expect", p.expect);
 }
 
+// The height over which touching a rock is a collision: limits.hazard_height_m, or the rover's
+// ground clearance when that is 0.
+inline double hazard_height_m(const Scenario& s) {
+  return s.limits.hazard_height_m > 0 ? s.limits.hazard_height_m : s.rover.clearance_m;
+}
+
 // The alternatives of an expectation ("success|collision" -> {success, collision}).
 std::vector<std::string> expected_outcomes(const ExpectParams& e);
 // Whether `outcome` is one of the expected ones.

@@ -140,7 +140,7 @@ double cluster_ttc_error(double estimate_s, const std::vector<cv::Point2f>& memb
 Scorecard::Scorecard(const Scenario& s, const ScoreParams& p)
     : p_(p),
       rover_(s.rover),
-      hazard_m_(s.limits.hazard_height_m > 0 ? s.limits.hazard_height_m : s.rover.clearance_m),
+      hazard_m_(hazard_height_m(s)),
       reach_m_(s.nav.avoid.ttc_threshold_s * s.nav.cruise_forward * s.rover.max_speed_mps),
       half_fov_(0.5 * s.camera.hfov_deg * M_PI / 180.0),
       flow_(s.camera.height_px, p.band_rows),

@@ -146,17 +146,25 @@ nav::NavParams replay_params(const ReplayOptions& o) {
   for (const std::string& s : o.set)
     if (s.rfind("nav.", 0) != 0)
       throw InputError("--set " + s + ": replay runs the navigator alone and takes nav.* only");
-  if (!o.scenario.empty()) return load_scenario(o.scenario, o.set, false).nav;
-  try {
-    const std::vector<sim::ScenarioLayer> defaults{{"--set", YAML::Node(YAML::NodeType::Map)}};
-    NavOnly p = sim::read_scenario<NavOnly>(sim::apply_overrides(defaults, o.set), "--set");
-    nav::check(p.nav, "nav");
-    return p.nav;
-  } catch (const sim::ScenarioError& e) {
-    throw InputError(e.what());
-  } catch (const std::invalid_argument& e) {
-    throw InputError(std::string("--set: ") + e.what());
+  nav::NavParams nav;
+  if (!o.scenario.empty()) {
+    nav = load_scenario(o.scenario, o.set, false).nav;
+  } else {
+    try {
+      const std::vector<sim::ScenarioLayer> defaults{{"--set", YAML::Node(YAML::NodeType::Map)}};
+      NavOnly p = sim::read_scenario<NavOnly>(sim::apply_overrides(defaults, o.set), "--set");
+      nav::check(p.nav, "nav");
+      nav = p.nav;
+    } catch (const sim::ScenarioError& e) {
+      throw InputError(e.what());
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("--set: ") + e.what());
+    }
   }
+  if (nav.perception != "vision")
+    throw InputError("nav.perception = " + nav.perception +
+                     ": replay has no ground truth to feed an oracle; use nav.perception=vision");
+  return nav;
 }
 
 // --camera: the intrinsics in the camera.yaml format that `record` writes (OpenCV FileStorage:

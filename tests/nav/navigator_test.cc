@@ -317,6 +317,65 @@ TEST(Navigator, HeadingHoldSteersTheShortWayBackToTheGoalHeading) {
   }
 }
 
+// Given perception: a block of features left of the FOE closing in under the TTC threshold,
+// ground features elsewhere far away.
+GivenPerception given_rock_on_left(float rock_ttc_s) {
+  GivenPerception g;
+  g.foe.foe = {176.f, 100.f};
+  g.foe.ok = true;
+  g.foe.status = FoeStatus::kOk;
+  for (int y = 40; y < 240; y += 20)
+    for (int x = 20; x < 340; x += 20) {
+      const bool rock = x < 140 && y > 100 && y < 200;
+      const cv::Point2f to(static_cast<float>(x), static_cast<float>(y));
+      g.flow.push_back({to - 0.02f * (to - g.foe.foe), to});
+      FeatureTtc t;
+      t.seconds = rock ? rock_ttc_s : 60.f;
+      t.frames = t.seconds * 7;
+      t.ok = true;
+      g.ttc.push_back(t);
+      g.obstacle.push_back(rock ? 1 : 0);
+    }
+  return g;
+}
+
+TEST(Navigator, GivenPerceptionStandsForItsOwnAndTurnsAwayFromTheRockItNames) {
+  for (const char* preset : {"paper", "robust"}) {
+    NavParams p;
+    ASSERT_TRUE(nav_preset(preset, p));
+    p.perception = "oracle";
+    Navigator nav(p);
+    const cv::Mat blank(280, 352, CV_8UC1, cv::Scalar(90));  // nothing to see in the image
+    const GivenPerception near = given_rock_on_left(1.0f), far = given_rock_on_left(50.f);
+    Frame f{blank, 0.0, cv::Vec3d(0, 0, 0), 0.0, 0.1};
+    f.given = &far;
+    const Decision& d0 = nav.step(f);
+    EXPECT_EQ(d0.flow.size(), far.flow.size()) << preset;
+    EXPECT_EQ(d0.foe.foe, far.foe.foe) << preset;
+    EXPECT_NE(d0.behaviour, Behaviour::kAvoid) << preset;
+    int turn = 0;
+    for (int i = 1; i < 4 && turn == 0; ++i) {  // the robust preset confirms over two frames
+      f.t_s = i / 7.0;
+      f.given = &near;
+      const Decision& d = nav.step(f);
+      EXPECT_EQ(d.corners.size(), near.flow.size()) << preset;  // no corners of its own
+      if (d.behaviour == Behaviour::kAvoid) turn = d.command.turn < 0 ? -1 : 1;
+    }
+    EXPECT_EQ(turn, -1) << preset << ": the rock is on the left, so the turn is to the right";
+  }
+}
+
+TEST(Navigator, TheOraclePerceptionWithoutGivenPerceptionIsAClearError) {
+  NavParams p;
+  p.perception = "oracle";
+  Navigator nav(p);
+  const cv::Mat blank(280, 352, CV_8UC1, cv::Scalar(90));
+  EXPECT_THROW(nav.step({blank, 0.0, std::nullopt, std::nullopt, std::nullopt}),
+               std::invalid_argument);
+  p.perception = "psychic";
+  EXPECT_THROW(Navigator{p}, std::invalid_argument);
+}
+
 TEST(Navigator, RejectsBadParametersByName) {
   NavParams p;
   p.lk.window_px = 12;

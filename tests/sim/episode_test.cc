@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "nav/overlay.h"
+#include "sim/ground_truth.h"
+#include "sim/oracle.h"
 #include "sim/scenario_file.h"
 
 namespace roverloop::sim {
@@ -102,6 +104,68 @@ TEST(Episode, DrivingIntoARockWithAvoidanceOffIsACollisionWithThatRock) {
   EXPECT_EQ(r.collision_rock, 1);
   EXPECT_EQ(r.metrics.min_clearance_m, 0.0);
   EXPECT_NEAR(r.trajectory.back().x_m, -1.0 - 0.25 - 0.2, 0.15);  // nose at the rock's edge
+}
+
+TEST(Oracle, HandsTheBehavioursTheTrueFoeTtcAndObstaclesOfTheCamerasMotion) {
+  const Scenario s = load("rock_ahead");
+  Episode ep(s, Renderer::Outputs::kGroundTruth);
+  const Oracle oracle(s, ep.intrinsics(), ep.world());
+  nav::Decision ahead;
+  ahead.command = {1.0, 0.0};
+  Eigen::Isometry3d prev = ep.X_WC();
+  double prev_t = ep.sensors().t_s;
+  for (int i = 0; i < 12; ++i) {  // up to speed, straight at the rock
+    prev = ep.X_WC();
+    prev_t = ep.sensors().t_s;
+    ep.decide(ahead);
+    ASSERT_TRUE(ep.advance());
+  }
+  const double dt = ep.sensors().t_s - prev_t;
+  nav::GivenPerception g;
+  oracle.perceive(ep.image(), prev, ep.X_WC(), dt, g);
+  ASSERT_TRUE(g.foe.ok);
+  const auto foe = foe_truth(ep.intrinsics(), prev, ep.X_WC());
+  ASSERT_TRUE(foe);
+  EXPECT_NEAR(g.foe.foe.x, foe->x(), 1e-3);
+  EXPECT_NEAR(g.foe.foe.x, ep.intrinsics().cx, 20.0) << "driving straight: the FOE is ahead";
+  // the grid: corners.min_distance_px apart, corners.border_px from the edges, sky left out
+  const int step = static_cast<int>(s.nav.corners.min_distance_px), b = s.nav.corners.border_px;
+  const size_t cells = static_cast<size_t>((352 - 2 * b + step - 1) / step) *
+                       static_cast<size_t>((280 - 2 * b + step - 1) / step);
+  EXPECT_LT(g.flow.size(), cells);
+  EXPECT_GT(g.flow.size(), cells / 2);
+  const cv::Mat ttc = ttc_truth(ep.intrinsics().rays(), ep.image(), prev, ep.X_WC(), dt);
+  int on_rock = 0, expanding = 0;
+  for (size_t i = 0; i < g.flow.size(); ++i) {
+    const cv::Point2f to = g.flow[i].to;
+    const int u = static_cast<int>(to.x), v = static_cast<int>(to.y);
+    const uint16_t id = ep.image().instances.at<uint16_t>(v, u);
+    EXPECT_EQ(g.obstacle[i] != 0, id == 1) << "only the 0.3 m rock is a hazard";
+    on_rock += id == 1;
+    ASSERT_TRUE(g.ttc[i].ok);
+    const float truth = std::min(ttc.at<float>(v, u), static_cast<float>(s.nav.ttc.max_ttc_s));
+    EXPECT_NEAR(g.ttc[i].seconds, truth, 1e-3 * truth) << i;
+    const cv::Point2f radial = to - g.foe.foe, motion = to - g.flow[i].from;
+    expanding += radial.dot(motion) > 0;
+  }
+  EXPECT_GE(on_rock, 5) << "the rock ahead is in view";
+  EXPECT_GT(expanding, 0.9 * static_cast<double>(g.flow.size())) << "forward motion";
+}
+
+TEST(Oracle, TheSameBehavioursOnTheTruthAvoidTheRockAndStillObeyTheirThreshold) {
+  const EpisodeResult r = run_episode(load("rock_ahead", {"nav.perception=oracle"}));
+  EXPECT_EQ(r.outcome, "success") << r.cause;
+  EXPECT_GE(r.metrics.avoidance_manoeuvres, 1);
+  // the oracle changes what the behaviours see, not what they do: with a 0 s threshold nothing
+  // triggers, and the rover drives into the rock
+  const EpisodeResult blind =
+      run_episode(load("rock_ahead", {"nav.perception=oracle", "nav.avoid.ttc_threshold_s=0",
+                                      "nav.heading.enabled=false"}));
+  EXPECT_EQ(blind.outcome, "collision") << blind.cause;
+  Scenario s = load("target_rock", {"nav.perception=oracle"});
+  EXPECT_THROW(check(s, true), std::invalid_argument) << "the oracle tracks no target";
+  s = load("open_plain", {"nav.perception=oracle", "drive.mode=python", "drive.python=m:f"});
+  EXPECT_THROW(check(s, true), std::invalid_argument) << "a Python driver uses no navigator";
 }
 
 TEST(Episode, AnInclineAtTheTipLimitEndsAsTippedNotAsACrash) {

@@ -212,6 +212,7 @@ TEST(ReplayCli, BadParametersAndSensorFilesAreOneClearError) {
   expect_error("replay --set world.terrain.size_m=5" + o, "takes nav.* only");
   expect_error("replay --set nav.corners.max_corners=0" + o, "out of range");
   expect_error("replay --set nav.corners.maxcorners=3" + o, "unknown key 'nav.corners.maxcorners'");
+  expect_error("replay --set nav.perception=oracle" + o, "no ground truth to feed an oracle");
   expect_error("replay --gyro " + (d / "none.csv").string() + o, "no such gyro file");
   std::ofstream(d / "header.csv") << "t,wx,wy,wz\n0,0,0,0\n";
   expect_error("replay --gyro " + (d / "header.csv").string() + o, "header.csv:1: the header");
