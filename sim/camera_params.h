@@ -29,8 +29,10 @@ struct CameraParams {
   double texture_fade_end_px = 1.0;
   double psf_sigma_px = 0.35;  // Gaussian point-spread function of the lens, sigma; 0 = none
   // rendering cost
-  double lod_error_px = 2.0;     // terrain level of detail: the coarsest grid whose height error
-                                 // projects under this; 0 = full detail
+  // terrain level of detail: the coarsest grid whose height error projects under this; 0 = full
+  // detail. 3 px keeps stock LK's flow errors as at 2 px (docs/camera.md) for 36 % fewer
+  // terrain triangles, 0.7 ms a frame (docs/benchmarks.md).
+  double lod_error_px = 3.0;
   double rock_min_px = 1.0;      // rocks that project smaller than this are not drawn; 0 = all
   double rock_coarse_px = 12.0;  // ... smaller than this are drawn as a coarse hull; 0 = never
   int shadow_map_px = 2048;      // baked sun shadow map side; 0 = no shadows

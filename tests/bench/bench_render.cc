@@ -20,7 +20,7 @@ static sim::Scenario default_world() {
   return sim::read_scenario<sim::Scenario>(sim::load_layered(path, {}), path);
 }
 
-// args: lod_error_px x 10 (0 = full detail everywhere, 10 = the default), shadows off/on, ground
+// args: lod_error_px x 10 (0 = full detail everywhere, 30 = the default), shadows off/on, ground
 // truth (depth and ids) off/on
 static void BM_RenderFrame(benchmark::State& st) {
   sim::Scenario s = default_world();
@@ -59,9 +59,10 @@ BENCHMARK(BM_RenderFrame)
     ->ArgNames({"lod", "shadows", "gt"})
     ->Args({0, 1, 0})
     ->Args({10, 1, 0})
-    ->Args({20, 0, 0})
     ->Args({20, 1, 0})
-    ->Args({20, 1, 1})
+    ->Args({30, 0, 0})
+    ->Args({30, 1, 0})
+    ->Args({30, 1, 1})
     ->Args({40, 1, 0})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);

@@ -218,18 +218,29 @@ TEST(Renderer, LevelOfDetailKeepsTheViewWithoutCracks) {
   const Eigen::Isometry3d X_WC = w.rover().X_WB * camera_in_body(s.camera);
   CameraImage lod, full;
   Renderer(s.camera, w, 1).render(X_WC, w.rover().X_WB, lod);
+  const double lod_px = s.camera.lod_error_px;
   s.camera.lod_error_px = 0;
   Renderer(s.camera, w, 1).render(X_WC, w.rover().X_WB, full);
-  int both = 0, cracks = 0;
+  // Where the full terrain is ground and the LOD terrain sky, either the coarser level's
+  // silhouette lies lower (by at most its height error, lod_error_px), or the LOD terrain has a
+  // crack: then the pixel above it is ground.
+  int both = 0, cracks = 0, worst_column = 0;
   std::vector<double> rel;
-  for (int v = 0; v < full.depth_m.rows; ++v)
-    for (int u = 0; u < full.depth_m.cols; ++u) {
+  for (int u = 0; u < full.depth_m.cols; ++u) {
+    int column = 0;
+    for (int v = 0; v < full.depth_m.rows; ++v) {
       const float a = lod.depth_m.at<float>(v, u), b = full.depth_m.at<float>(v, u);
-      if (b > 0 && a == 0) ++cracks;  // sky seen through the LOD terrain
+      if (b > 0 && a == 0) {
+        ++column;
+        if (v > 0 && lod.depth_m.at<float>(v - 1, u) > 0) ++cracks;
+      }
       if (a > 0 && b > 0) ++both, rel.push_back(std::abs(a - b) / b);
     }
+    worst_column = std::max(worst_column, column);
+  }
   ASSERT_GT(both, 50000);
-  EXPECT_LT(cracks, 0.001 * both);
+  EXPECT_LT(cracks, 0.0002 * both) << cracks;
+  EXPECT_LE(worst_column, std::ceil(lod_px) + 1);
   std::nth_element(rel.begin(), rel.begin() + static_cast<long>(rel.size() / 2), rel.end());
   EXPECT_LT(rel[rel.size() / 2], 0.005);
 }
