@@ -7,6 +7,7 @@ add_library(roverloop_sim STATIC
   mesh.cc
   rock_field.cc
   rover.cc
+  attitude_sensors.cc
   scenario_file.cc
   terrain.cc
   world.cc

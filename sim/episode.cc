@@ -6,6 +6,7 @@
 #include <deque>
 #include <sstream>
 
+#include "sim/attitude_sensors.h"
 #include "sim/oracle.h"
 #include "sim/random.h"
 
@@ -190,11 +191,13 @@ struct Episode::Loop {
       : wall0(Clock::now()),
         world(s),
         camera(s.camera, world, derive_seed(static_cast<uint64_t>(s.seed), "camera")),
+        attitude(s.rover.sensors, static_cast<uint64_t>(s.seed)),
         outputs(o),
         scripted(s.drive.mode == "script") {}
   Clock::time_point wall0;  // before the world is built: set-up counts in the wall time
   World world;
   Renderer camera;
+  AttitudeSensors attitude;  // the gyro and heading the navigator reads
   Renderer::Outputs outputs;
   bool scripted;  // drive.script drives the tracks
   struct Pending {
@@ -291,8 +294,9 @@ void Episode::capture() {  // the camera's frame on its tick, and the sensors th
   sensors_.gray = image_.gray;
   sensors_.t_s = t;
   if (frame_ > 0) {  // the integrating gyro: the camera's rotation since the last frame
+    const double dt = t - L.prev_frame_t;
     const Eigen::AngleAxisd rot(L.prev_X_WC.linear().transpose() * X_WC_.linear());
-    const Eigen::Vector3d w = rot.axis() * rot.angle() / (t - L.prev_frame_t);
+    const Eigen::Vector3d w = L.attitude.gyro(rot.axis() * rot.angle() / dt, dt);
     sensors_.gyro_radps = cv::Vec3d(w.x(), w.y(), w.z());
     // wheel odometry: the belts' mean travel since the last frame (slip included)
     sensors_.speed_mps =
@@ -301,7 +305,7 @@ void Episode::capture() {  // the camera's frame on its tick, and the sensors th
   L.prev_odo_m = st.odo_left_m + st.odo_right_m;
   L.prev_X_WC = X_WC_;
   L.prev_frame_t = t;
-  sensors_.heading_rad = st.yaw();
+  sensors_.heading_rad = L.attitude.heading(st.yaw());
 }
 
 const TrajectoryRow& Episode::decide(const nav::Decision& d) {

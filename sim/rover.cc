@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sim/random.h"
-
 namespace roverloop::sim {
 
 double RoverState::yaw() const {
@@ -27,9 +25,8 @@ struct NotSelf : btCollisionWorld::ClosestRayResultCallback {
 };
 }  // namespace
 
-Rover::Rover(const RoverParams& p, btDiscreteDynamicsWorld* world, const btTransform& start,
-             uint64_t seed)
-    : p_(p), world_(world), noise_(make_rng(seed, "gyro")) {
+Rover::Rover(const RoverParams& p, btDiscreteDynamicsWorld* world, const btTransform& start)
+    : p_(p), world_(world) {
   const double half_w = 0.5 * (p.gauge_m + p.track_width_m);
   shape_ = std::make_unique<btBoxShape>(btVector3(0.5 * p.length_m, half_w, 0.5 * p.body_height_m));
   shape_->setMargin(0.005);
@@ -120,9 +117,7 @@ void Rover::update_state(double dt, double time_s) {
   s_.v_W = eig(body_->getLinearVelocity());
   s_.omega_W = eig(body_->getAngularVelocity());
   const Eigen::Vector3d z_b = s_.X_WB.rotation().col(2);
-  std::normal_distribution<double> gn(0.0, 1.0);
-  s_.gyro_yaw_rate_radps =
-      s_.omega_W.dot(z_b) + (p_.gyro_noise_radps > 0 ? p_.gyro_noise_radps * gn(noise_) : 0.0);
+  s_.yaw_rate_radps = s_.omega_W.dot(z_b);
   s_.odo_left_m += s_.belt_left_mps * dt;
   s_.odo_right_m += s_.belt_right_mps * dt;
   s_.tilt_deg = std::acos(std::clamp(z_b.z(), -1.0, 1.0)) * 180.0 / M_PI;

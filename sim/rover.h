@@ -15,7 +15,6 @@
 #include <Eigen/Geometry>
 #include <deque>
 #include <memory>
-#include <random>
 
 #include "sim/world_params.h"
 
@@ -25,7 +24,7 @@ struct RoverState {
   Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  // chassis (centre of mass) in world
   Eigen::Vector3d v_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d omega_W = Eigen::Vector3d::Zero();
-  double gyro_yaw_rate_radps = 0.0;                  // body-z rate, with the configured noise
+  double yaw_rate_radps = 0.0;                       // the body's rate about its z axis
   double belt_left_mps = 0.0, belt_right_mps = 0.0;  // after the motor limits
   double odo_left_m = 0.0, odo_right_m = 0.0;        // integrated belt travel
   int ground_contacts = 0;                           // contacts touching the ground this tick
@@ -38,8 +37,7 @@ struct RoverState {
 class Rover {
  public:
   // Builds the chassis at `start` (the belly `clearance_m` above the ground at rest).
-  Rover(const RoverParams& p, btDiscreteDynamicsWorld* world, const btTransform& start,
-        uint64_t seed);
+  Rover(const RoverParams& p, btDiscreteDynamicsWorld* world, const btTransform& start);
   ~Rover();
   Rover(const Rover&) = delete;
   Rover& operator=(const Rover&) = delete;
@@ -58,7 +56,6 @@ class Rover {
   std::unique_ptr<btBoxShape> shape_;
   std::unique_ptr<btDefaultMotionState> motion_;
   std::unique_ptr<btRigidBody> body_;
-  std::mt19937_64 noise_;
   double cmd_l_ = 0, cmd_r_ = 0;  // belt speed set-points, m/s
   // the contact springs, each of the 2 x contacts_per_track
   double k_;         // stiffness, N/m

@@ -159,7 +159,7 @@ World::World(const WorldScenario& sc)
   start.setIdentity();
   start.setOrigin(btVector3(centre.x(), centre.y(), centre.z()));
   start.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
-  rover_ = std::make_unique<Rover>(sc.rover, world_.get(), start, static_cast<uint64_t>(sc.seed));
+  rover_ = std::make_unique<Rover>(sc.rover, world_.get(), start);
   rover_->update_state(0.0, 0.0);
   // let the suspension settle with the tracks still, then start the clock: t = 0 is at rest
   const int settle = static_cast<int>(std::lround(sc.physics.settle_s * sc.physics.rate_hz));

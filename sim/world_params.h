@@ -144,6 +144,31 @@ void visit_fields(StartPose& p, V& v) {
   v.field({"yaw_deg", -360, 360, "deg", "start heading, 0 = +x, counter-clockwise"}, p.yaw_deg);
 }
 
+// The attitude sensors the navigator reads (docs/domain.md section 7): a consumer MEMS rate gyro,
+// integrated over each frame interval, and a heading sensor. The defaults are of that class; all
+// zero gives the noise-free readings.
+struct SensorParams {
+  // white noise (angle random walk): 0.01 deg/s/sqrt(Hz), between the MPU-6050's 0.005 and the
+  // BMI088's 0.014 (their data sheets)
+  double gyro_noise_density_radps_rthz = 1.75e-4;
+  double gyro_bias_radps = 1e-3;  // turn-on bias left after a calibration at rest (std dev)
+  double gyro_bias_walk_radps_rts = 2e-5;  // the bias's random walk: 2e-4 rad/s after 100 s
+  double heading_noise_deg = 1.0;          // a sun sensor's heading: white noise (std dev)
+};
+template <class V>
+void visit_fields(SensorParams& p, V& v) {
+  v.field({"gyro_noise_density_radps_rthz", 0, 0.1, "rad/s/sqrt(Hz)",
+           "the gyro's white noise density (angle random walk)"},
+          p.gyro_noise_density_radps_rthz);
+  v.field({"gyro_bias_radps", 0, 1, "rad/s", "the gyro's turn-on bias per axis (std dev)"},
+          p.gyro_bias_radps);
+  v.field({"gyro_bias_walk_radps_rts", 0, 0.1, "rad/s/sqrt(s)",
+           "the random walk of the gyro's bias per axis"},
+          p.gyro_bias_walk_radps_rts);
+  v.field({"heading_noise_deg", 0, 90, "deg", "the heading sensor's white noise (std dev)"},
+          p.heading_noise_deg);
+}
+
 struct RoverParams {
   double mass_kg = 5.0;    // docs/domain.md section 5: small lab rover
   double length_m = 0.40;  // track contact length
@@ -156,13 +181,13 @@ struct RoverParams {
   int contacts_per_track = 5;       // ray contacts along each track
   double suspension_hz = 12.0;      // natural frequency of the contact springs
   double suspension_damping = 0.7;  // damping ratio
-  double gyro_noise_radps = 0.0;    // white noise on the yaw-rate reading (std dev)
   double tip_limit_deg = 40.0;      // roll or pitch past this: tipped
   double stuck_time_s = 6.0;        // motion commanded for stuck_time_s, less than stuck_progress_m
   double stuck_progress_m = 0.03;   // travelled and not turning (|yaw rate| < stuck_turn_radps)
   double stuck_turn_radps = 0.05;
   std::string model = "assets/rover.obj";  // visual model (assimp), relative to the repository
   TractionParams traction;
+  SensorParams sensors;
   StartPose start;
 };
 template <class V>
@@ -180,7 +205,6 @@ void visit_fields(RoverParams& p, V& v) {
           p.suspension_hz);
   v.field({"suspension_damping", 0, 5, "", "damping ratio of the contact springs"},
           p.suspension_damping);
-  v.field({"gyro_noise_radps", 0, 10, "rad/s", "yaw-rate noise (std dev)"}, p.gyro_noise_radps);
   v.field({"tip_limit_deg", 5, 90, "deg", "roll or pitch at which the rover has tipped"},
           p.tip_limit_deg);
   v.field({"stuck_time_s", 0.5, 600, "s", "window of the stuck test"}, p.stuck_time_s);
@@ -189,6 +213,7 @@ void visit_fields(RoverParams& p, V& v) {
           p.stuck_turn_radps);
   v.field({"model", 0, 0, "", "visual model file (OBJ, glTF, PLY) loaded with assimp"}, p.model);
   v.group("traction", p.traction);
+  v.group("sensors", p.sensors);
   v.group("start", p.start);
 }
 

@@ -28,6 +28,7 @@ roverloop_test(navigator_test SOURCES nav/navigator_test.cc nav/ground_test.cc L
 roverloop_test(stats_test SOURCES tools/stats_test.cc ${PROJECT_SOURCE_DIR}/tools/stats.cc
                LIBS roverloop::io)
 roverloop_test(sim_test SOURCES sim/world_test.cc sim/rock_field_test.cc sim/scenario_file_test.cc
+               sim/attitude_sensors_test.cc
                LIBS roverloop::sim)
 roverloop_test(camera_model_test SOURCES sim/camera_model_test.cc sim/sensor_model_test.cc
                LIBS roverloop::sim)

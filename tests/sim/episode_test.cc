@@ -95,6 +95,59 @@ TEST(Episode, AScriptDrivesTheTracksWhileTheNavigatorOnlyWatches) {
   EXPECT_THROW(check(s, true), std::invalid_argument);
 }
 
+// The navigator reads the camera's rotation and the heading through the attitude sensors: with
+// them silent, the gyro is the camera's true mean rate and the heading the true yaw; with the
+// defaults, the readings differ from the truth by the size their noise says.
+TEST(Episode, TheNavigatorReadsTheGyroAndHeadingThroughTheAttitudeSensors) {
+  Scenario s = load("open_plain", {"limits.max_time_s=6"});
+  s.drive.mode = "script";
+  s.drive.script = {{0.0, 0.6, 0.5}};  // a curve: rotation about the body's z axis
+  struct Errors {
+    std::vector<double> gyro, heading;  // |reading - truth| per frame after the first
+    double true_rate = 0;               // the camera's last true rate
+  };
+  auto readings = [](const Scenario& sc) {
+    Errors e;
+    Episode ep(sc);
+    Eigen::Isometry3d prev = ep.X_WC();
+    double prev_t = ep.sensors().t_s;
+    ep.decide(nav::Decision{});
+    while (ep.advance()) {
+      const nav::Frame& f = ep.sensors();
+      const Eigen::AngleAxisd rot(prev.linear().transpose() * ep.X_WC().linear());
+      const Eigen::Vector3d w = rot.axis() * rot.angle() / (f.t_s - prev_t);
+      const Eigen::Vector3d g((*f.gyro_radps)[0], (*f.gyro_radps)[1], (*f.gyro_radps)[2]);
+      e.gyro.push_back((g - w).norm());
+      e.heading.push_back(
+          std::abs(std::remainder(*f.heading_rad - ep.world().rover().yaw(), 2 * M_PI)));
+      e.true_rate = w.norm();
+      prev = ep.X_WC();
+      prev_t = f.t_s;
+      ep.decide(nav::Decision{});
+    }
+    return e;
+  };
+  Scenario silent = s;
+  silent.rover.sensors = {0, 0, 0, 0};
+  const Errors exact = readings(silent);
+  ASSERT_GT(exact.gyro.size(), 30u);
+  for (size_t i = 0; i < exact.gyro.size(); ++i) {
+    ASSERT_LT(exact.gyro[i], 1e-9) << "frame " << i + 1;
+    ASSERT_LT(exact.heading[i], 1e-12) << "frame " << i + 1;
+  }
+  EXPECT_GT(exact.true_rate, 0.1) << "the rover should be turning";
+  const Errors noisy = readings(s);  // the defaults: about 1e-3 rad/s and 1 degree
+  const double gyro_max = *std::max_element(noisy.gyro.begin(), noisy.gyro.end());
+  EXPECT_GT(gyro_max, 1e-4);
+  EXPECT_LT(gyro_max, 0.01);
+  double sq = 0;
+  for (double h : noisy.heading) sq += h * h;
+  const double heading_rms_deg =
+      std::sqrt(sq / static_cast<double>(noisy.heading.size())) * 180 / M_PI;
+  EXPECT_GT(heading_rms_deg, 0.5);
+  EXPECT_LT(heading_rms_deg, 2.0);
+}
+
 TEST(Episode, DrivingIntoARockWithAvoidanceOffIsACollisionWithThatRock) {
   // a threshold of 0 s never triggers: the rover drives straight into the rock
   const Scenario s =
