@@ -20,6 +20,7 @@ Job episode_job(const EpisodeSpec& e) {
   if (!e.video) j.argv.push_back("--no-video");
   if (e.score) j.argv.push_back("--score");
   for (const std::string& s : e.set) j.argv.insert(j.argv.end(), {"--set", s});
+  if (e.launcher.empty()) j.in_process = self_main();  // a launcher is a program to exec
   j.stdout_path = (e.dir / "stdout.txt").string();
   j.stderr_path = (e.dir / "stderr.txt").string();
   j.timeout_s = e.timeout_s;

@@ -3,11 +3,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <string>
 
 #include "tools/commands.h"
 #include "tools/input_error.h"
+#include "tools/subprocess.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int roverloop_main(int argc, char** argv) {
   // FFmpeg and OpenCV speak only on errors of their own; ours are reported as one line
   setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);
   setenv("OPENCV_LOG_LEVEL", "ERROR", 0);
@@ -37,4 +41,13 @@ int main(int argc, char** argv) {
     return roverloop::kInternalErrorStatus;
   }
   return exit_code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // sweep and regress fork their episodes from this process instead of exec'ing it again
+  const char* exec = std::getenv("ROVERLOOP_EPISODE_EXEC");
+  if (!exec || std::string(exec) != "1") roverloop::set_self_main(&roverloop_main);
+  return roverloop_main(argc, argv);
 }

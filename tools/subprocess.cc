@@ -8,7 +8,10 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <iostream>
 #include <map>
 #include <stdexcept>
 #include <thread>
@@ -18,6 +21,24 @@ namespace roverloop {
 std::string self_path() { return std::filesystem::read_symlink("/proc/self/exe").string(); }
 
 namespace {
+MainFunction g_self_main = nullptr;
+}  // namespace
+
+void set_self_main(MainFunction m) { g_self_main = m; }
+MainFunction self_main() { return g_self_main; }
+
+namespace {
+
+// A fork of a process with other threads holds only the forking one, and any lock another held
+// stays locked: only then does a child have to exec.
+bool single_threaded() {
+  std::error_code ec;
+  int n = 0;
+  for (auto it = std::filesystem::directory_iterator("/proc/self/task", ec);
+       !ec && it != std::filesystem::directory_iterator(); it.increment(ec))
+    ++n;
+  return !ec && n == 1;
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -26,9 +47,13 @@ pid_t start(const Job& j) {
   for (const std::string& a : j.argv) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   const pid_t parent = getpid();
+  const bool in_process = j.in_process && single_threaded();
+  // what this process buffered would otherwise be written again by the child
+  std::fflush(nullptr);
+  std::cout.flush();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed: cannot start a child process");
-  if (pid == 0) {  // child: redirect, then exec; only async-signal-safe calls from here
+  if (pid == 0) {  // child: redirect, then run or exec; before exec only async-signal-safe calls
     // dies with the batch: a killed sweep or regress leaves no episode running on (and if the
     // parent died before this line, the child is already an orphan: it ends at once)
     prctl(PR_SET_PDEATHSIG, SIGKILL);
@@ -45,6 +70,11 @@ pid_t start(const Job& j) {
       const rlim_t bytes = static_cast<rlim_t>(j.memory_limit_mb * 1024 * 1024);
       const struct rlimit lim = {bytes, bytes};
       setrlimit(RLIMIT_AS, &lim);
+    }
+    if (in_process) {  // a single-threaded parent: the fork may run anything
+      const int status = j.in_process(static_cast<int>(argv.size()) - 1, argv.data());
+      std::cout.flush();
+      std::exit(status);  // as the exec'd process would end: static destructors, stdio flushed
     }
     execv(argv[0], argv.data());
     _exit(127);

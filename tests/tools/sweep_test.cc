@@ -246,6 +246,64 @@ TEST(Sweep, AnEpisodeThatBlowsUpItsMemoryIsRecordedAsOutOfMemory) {
   EXPECT_EQ(oom, 9);
 }
 
+// `roverloop` forks its episodes without exec; ROVERLOOP_EPISODE_EXEC=1 makes it exec each one.
+// Both give the same episodes bit for bit, and a forked episode keeps an exec'd one's limits.
+TEST(Sweep, ForkedEpisodesAreTheExecdEpisodesBitForBit) {
+  const fs::path d = dir("fork");
+  const fs::path spec = d / "fork.yaml";
+  std::ofstream(spec) << "name: fork\nscenarios: [" << kPlain << "]\n"
+                      << "grid:\n  rover.max_speed_mps: [0.1, 0.2]\n"
+                      << "  nav.avoid.ttc_threshold_s: [2, 4]\n"
+                      << "seeds: 0..1\n"
+                      << "set: [limits.max_time_s=2.5, goal.kind=distance, goal.distance_m=0.3,\n"
+                      << "      world.terrain.size_m=12, camera.shadow_map_px=0]\n";
+  auto [st, out] = run("sweep " + spec.string() + " --jobs 2 --out " + (d / "fork").string());
+  ASSERT_EQ(st, 0) << out;
+  setenv("ROVERLOOP_EPISODE_EXEC", "1", 1);
+  std::tie(st, out) = run("sweep " + spec.string() + " --jobs 2 --out " + (d / "exec").string());
+  unsetenv("ROVERLOOP_EPISODE_EXEC");
+  ASSERT_EQ(st, 0) << out;
+  EXPECT_EQ(slurp(d / "fork" / "summary.csv"), slurp(d / "exec" / "summary.csv"));
+  int episodes = 0;
+  for (const auto& e : fs::directory_iterator(d / "fork" / "episodes")) {
+    const fs::path other = d / "exec" / "episodes" / e.path().filename();
+    for (const char* f : {"trajectory.csv", "perception.jsonl"}) {
+      const std::string a = slurp(e.path() / f);
+      ASSERT_FALSE(a.empty()) << e.path() / f;
+      EXPECT_EQ(a, slurp(other / f)) << e.path() / f;
+    }
+    const std::string said = slurp(e.path() / "stdout.txt");  // its own lines, none of the sweep's
+    EXPECT_EQ(said.find("outcome: "), said.rfind("outcome: ")) << said;
+    EXPECT_EQ(said.find("sweep: "), std::string::npos) << said;
+    ++episodes;
+  }
+  EXPECT_EQ(episodes, 8);
+}
+
+TEST(Sweep, AForkedEpisodeThatBlowsUpItsMemoryIsRecordedAsOutOfMemory) {
+  const fs::path d = dir("fork_memory");
+  const fs::path spec = d / "oom.yaml";
+  std::ofstream(spec) << "name: oom\nscenarios: [" << kPlain << "]\n"
+                      << "grid:\n  rover.max_speed_mps: [0.2]\n"
+                      << "zip:\n  - world.terrain.size_m: [12, 500]\n"
+                      << "    world.terrain.spacing_m: [0.1, 0.02]\n"
+                      << "seeds: 0..1\n"
+                      << "set: [limits.max_time_s=2.5, goal.kind=distance, goal.distance_m=0.3,\n"
+                      << "      camera.shadow_map_px=0, limits.memory_mb=1e6]\n";
+  auto [st, out] = run("sweep " + spec.string() + " --jobs 2 --memory-limit-mb 1024 --out " +
+                       (d / "o").string());
+  ASSERT_EQ(st, 0) << out;
+  std::ifstream in(d / "o" / "episodes.jsonl");
+  int oom = 0, n = 0;
+  for (std::string l; std::getline(in, l); ++n) {
+    const nlohmann::json r = nlohmann::json::parse(l);
+    EXPECT_EQ(r["outcome"] == "out_of_memory", r["config"] == 1) << l;
+    oom += r["outcome"] == "out_of_memory";
+  }
+  EXPECT_EQ(n, 4);
+  EXPECT_EQ(oom, 2);
+}
+
 // Results are keyed by the configuration they ran with: another sweep file's grid or an edited
 // base scenario is refused on --resume, a duplicated line counts once, a corrupt one is named.
 TEST(Sweep, ResumeChecksEveryRecordAgainstTheSweepAsItIsNow) {
