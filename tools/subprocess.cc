@@ -21,13 +21,8 @@ namespace roverloop {
 std::string self_path() { return std::filesystem::read_symlink("/proc/self/exe").string(); }
 
 namespace {
-MainFunction g_self_main = nullptr;
-}  // namespace
 
-void set_self_main(MainFunction m) { g_self_main = m; }
-MainFunction self_main() { return g_self_main; }
-
-namespace {
+MainFunction g_self_main = nullptr;  // set once by the executable's main, before any job
 
 // A fork of a process with other threads holds only the forking one, and any lock another held
 // stays locked: only then does a child have to exec.
@@ -84,6 +79,9 @@ pid_t start(const Job& j) {
 }
 
 }  // namespace
+
+void set_self_main(MainFunction m) { g_self_main = m; }
+MainFunction self_main() { return g_self_main; }
 
 void run_jobs(const std::vector<Job>& jobs, int parallel,
               const std::function<void(size_t, const ProcessResult&)>& done) {

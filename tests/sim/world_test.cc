@@ -46,7 +46,7 @@ TEST(Rover, TurningInPlaceFollowsTheSkidSteerRelation) {
   World w(flat());
   run(w, -0.1, 0.1, 3.0);
   EXPECT_LT(w.rover().v_W.head<2>().norm(), 0.01);  // in place
-  EXPECT_GT(w.rover().yaw_rate_radps, 0.0);    // left turn is counter-clockwise
+  EXPECT_GT(w.rover().yaw_rate_radps, 0.0);         // left turn is counter-clockwise
 }
 
 TEST(Rover, ATurnWhileDrivingDescribesTheExpectedArc) {
