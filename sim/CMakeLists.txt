@@ -18,6 +18,7 @@ add_library(roverloop_sim STATIC
   render/geometry.cc
   render/terrain_lod.cc
   render/rock_draw.cc
+  render/bake_cache.cc
   render/sun_bake.cc
   render/passes.cc
   renderer.cc

@@ -465,6 +465,7 @@ EpisodeResult Episode::result() const {
   tm.render_s = L.t_render;
   tm.nav_s = t_nav_;
   tm.realtime_factor = tm.wall_s > 0 ? m.duration_s / tm.wall_s : 0.0;
+  tm.light_cached = L.camera.light_cached();
   tm.nav_ms_per_frame = m.frames > 0 ? 1e3 * t_nav_ / static_cast<double>(m.frames) : 0.0;
   return res;
 }

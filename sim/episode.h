@@ -44,6 +44,7 @@ struct Timing {  // wall-clock; not part of the deterministic result
   double wall_s = 0, physics_s = 0, render_s = 0, nav_s = 0;
   double realtime_factor = 0;
   double nav_ms_per_frame = 0;
+  bool light_cached = false;  // the camera loaded the sun's baked light (Renderer::use_bake_cache)
 };
 
 struct EpisodeResult {

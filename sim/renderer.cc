@@ -14,6 +14,15 @@
 
 namespace roverloop::sim {
 
+namespace {
+std::filesystem::path& bake_cache_dir() {  // Renderer::use_bake_cache's folder
+  static std::filesystem::path dir;
+  return dir;
+}
+}  // namespace
+
+void Renderer::use_bake_cache(std::filesystem::path dir) { bake_cache_dir() = std::move(dir); }
+
 struct Renderer::Gl {
   render::Context context;  // first: the other members' GL objects live in it
   render::Passes passes;
@@ -38,11 +47,15 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
   render::SceneGeometry& scene = gl_->scene;
   scene.terrain =
       render::build_terrain(world.terrain(), view_.pinhole.fx, p.lod_error_px, scene.tiles);
-  scene.terrain.vertices.clear();
   scene.rocks = render::build_rocks(world, scene.tiles);
   scene.rover = render::build_mesh(world.rover_mesh(), static_cast<float>(kRoverId));
   scene.rover.vertices.clear();
-  gl_->light = render::bake_light(p_, world, scene);
+  if (bake_cache_dir().empty()) {
+    gl_->light = render::bake_light(p_, world, scene);
+  } else {
+    const render::BakeCache cache{bake_cache_dir(), info_};
+    gl_->light = render::bake_light(p_, world, scene, &cache);
+  }
   glBindFramebuffer(GL_FRAMEBUFFER, gl_->passes.surface_fbo());
   glViewport(0, 0, p.width_px, p.height_px);
   glEnable(GL_DEPTH_TEST);
@@ -50,6 +63,8 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
 }
 
 Renderer::~Renderer() = default;
+
+bool Renderer::light_cached() const { return gl_->light.cached; }
 
 void Renderer::render(const Eigen::Isometry3d& X_WC, const Eigen::Isometry3d& X_WB,
                       CameraImage& out) {

@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 #include <deque>
+#include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -52,6 +53,13 @@ class Renderer {
   // last exposure_ms of ticks (at the first frame: X_WB too).
   void advance(const Eigen::Isometry3d& X_WB);
   void capture(const Eigen::Isometry3d& X_WB, CameraImage& out, Outputs outputs);
+
+  // A folder where the renderers this process creates afterwards keep the sun's baked light, one
+  // entry per world and sun (the newest 16): a renderer of a world baked before loads its light
+  // instead, the same bit for bit (sim/render/bake_cache.h). Empty (the default): no cache.
+  static void use_bake_cache(std::filesystem::path dir);
+  // Whether this renderer loaded its light from the bake cache.
+  bool light_cached() const;
 
   const std::string& gl_info() const { return info_; }  // vendor, renderer, version
   const Intrinsics& intrinsics() const { return K_; }

@@ -33,6 +33,7 @@ roverloop_test(sim_test SOURCES sim/world_test.cc sim/rock_field_test.cc sim/sce
 roverloop_test(camera_model_test SOURCES sim/camera_model_test.cc sim/sensor_model_test.cc
                LIBS roverloop::sim)
 roverloop_test(renderer_test SOURCES sim/renderer_test.cc sim/camera_band_limit_test.cc
+               sim/bake_cache_test.cc
                sim/scorecard_test.cc LIBS roverloop::sim)
 roverloop_test(episode_test SOURCES sim/episode_test.cc LIBS roverloop::sim LABEL scenario)
 roverloop_test(replay_cli_test SOURCES tools/replay_cli_test.cc LIBS roverloop::io LABEL cli)

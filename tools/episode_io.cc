@@ -48,7 +48,8 @@ nlohmann::json summary_json(const sim::EpisodeResult& r, const sim::Scenario& s,
                  {"nav_s", t.nav_s},
                  {"other_s", std::max(0.0, t.wall_s - t.physics_s - t.render_s - t.nav_s)},
                  {"realtime_factor", t.realtime_factor},
-                 {"nav_ms_per_frame", t.nav_ms_per_frame}};
+                 {"nav_ms_per_frame", t.nav_ms_per_frame},
+                 {"light_cached", t.light_cached}};
   j["scenario"] = {{"name", s.name},
                    {"file", scenario_file},
                    {"seed", s.seed},

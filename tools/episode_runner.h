@@ -20,6 +20,7 @@ struct EpisodeSpec {
   bool video = false;                 // write overlay.mp4
   double timeout_s = 0;               // wall-time limit (0 = none)
   double memory_limit_mb = 0;         // address-space limit (0 = none)
+  std::filesystem::path bake_cache;   // run --bake-cache (empty = none)
   std::vector<std::string> launcher;  // a command the child runs under (`nice -n 10`,
                                       // `taskset -c 1`, a wrapper script); empty = none
 };

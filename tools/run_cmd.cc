@@ -40,6 +40,7 @@ struct RunOptions {
   bool dump_config = false;
   bool quiet = false;
   bool score = false;
+  std::string bake_cache;  // folder of baked light shared by episodes of the same world
 };
 
 // The scorecard's marks over the overlay: wrong vectors red, a false trigger named.
@@ -170,6 +171,7 @@ int run_run(const RunOptions& o, std::string& out_dir) {
     return 0;
   }
   const std::string out = prepare_output(o, sc);
+  if (!o.bake_cache.empty()) sim::Renderer::use_bake_cache(o.bake_cache);
   const fs::path dir(out);
   out_dir = out;
   install_stop_handlers();  // SIGINT, SIGTERM: the episode ends after the frame under way
@@ -242,6 +244,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
   c->add_flag("--score", o->score,
               "judge each perception stage against the renderer's ground truth (summary.json "
               "score, perception.jsonl, overlay marks)");
+  c->add_option("--bake-cache", o->bake_cache,
+                "folder where episodes of the same world and sun share the camera's baked light "
+                "(`sweep` passes its own; the light is the same bit for bit)");
   c->callback([o, &exit_code] {
     std::string out_dir;
     try {

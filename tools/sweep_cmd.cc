@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -35,6 +36,7 @@ struct SweepOptions {
   std::string out;
   int jobs = 0;  // 0: one per core; 1 .. kMaxJobs
   bool resume = false, plan = false;
+  bool bake_cache = true;  // configurations of one world share its baked light
   std::string shard = "0/1";
   double memory_limit_mb = 4096;  // 0: none; else kMinMemoryLimitMb .. kMaxMemoryLimitMb
   std::string launcher;           // a command each episode runs under
@@ -147,6 +149,7 @@ EpisodeSpec episode_spec(const SweepSpec& spec, const SweepEpisode& e, const fs:
   es.timeout_s = spec.timeout_s;
   es.memory_limit_mb = o.memory_limit_mb;
   es.launcher = launcher;
+  if (o.bake_cache && spec.configs.size() > 1) es.bake_cache = dir / "bake-cache";
   return es;
 }
 
@@ -212,6 +215,13 @@ int run_sweep(const SweepOptions& o) {
   std::vector<SweepEpisode> todo;
   for (const SweepEpisode& e : mine)
     if (!done.count(e.key())) todo.push_back(e);
+  // seed by seed: the configurations of one world run one after another, so that they find its
+  // baked light in the cache (which keeps only the newest entries)
+  std::stable_sort(todo.begin(), todo.end(),
+                   [](const SweepEpisode& a, const SweepEpisode& b) { return a.seed < b.seed; });
+  const fs::path cache = dir / "bake-cache";
+  std::error_code ec;
+  fs::remove_all(cache, ec);  // a cache is one sweep's (another build may have written it)
   std::fprintf(stderr, "sweep %s: %zu episodes in this shard, %zu done, %zu to run, %d at a time\n",
                spec.name.c_str(), mine.size(), mine.size() - todo.size(), todo.size(), jobs);
 
@@ -237,6 +247,7 @@ int run_sweep(const SweepOptions& o) {
     progress.add(rec, records.size());
   });
   progress.end();
+  fs::remove_all(cache, ec);
   finish(spec, dir, records);
   return 0;
 }
@@ -307,6 +318,9 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   c->add_option("-j,--jobs", o->jobs, "episodes at once (default: all cores)")
       ->check(finite_in(0, SweepOptions::kMaxJobs));
   c->add_flag("--resume", o->resume, "run only the episodes missing from --out");
+  c->add_flag("!--no-bake-cache", o->bake_cache,
+              "bake the camera's light in every episode (by default the configurations of one "
+              "world share it, through --out's bake-cache/, removed at the end)");
   c->add_flag("--plan", o->plan, "print the number of episodes and a time estimate, run nothing");
   c->add_option("--shard", o->shard, "run the I-th of N deterministic slices: I/N")
       ->capture_default_str();

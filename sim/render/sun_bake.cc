@@ -55,9 +55,10 @@ float sun_sees(const std::vector<float>& depth, int size, const Eigen::Matrix4f&
 namespace {
 
 // The sun's depth map (ns x ns) of the terrain at full detail and the rocks: left as a bound
-// comparison texture in `tex` (with its framebuffer `fbo`) and read back.
+// comparison texture in `tex` (with its framebuffer `fbo`) and, when `read`, read back (the
+// rocks' shadow factors need it; the terrain's light map samples the texture).
 std::vector<float> draw_shadow_map(const SceneGeometry& scene, const Eigen::Matrix4f& light_vp,
-                                   int ns, GLuint& tex, GLuint& fbo) {
+                                   int ns, bool read, GLuint& tex, GLuint& fbo) {
   const GLuint program = link(shaders::shadow_vertex, shaders::shadow_fragment);
   tex = new_texture(GL_DEPTH_COMPONENT24, ns, ns, GL_DEPTH_COMPONENT, GL_FLOAT, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
@@ -83,7 +84,9 @@ std::vector<float> draw_shadow_map(const SceneGeometry& scene, const Eigen::Matr
   }
   glDisable(GL_POLYGON_OFFSET_FILL);
   glDeleteProgram(program);
-  std::vector<float> depth(static_cast<size_t>(ns) * ns);
+  std::vector<float> depth;
+  if (!read) return depth;
+  depth.resize(static_cast<size_t>(ns) * ns);
   glGetTexImage(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
   return depth;
 }
@@ -141,26 +144,105 @@ void shade_rocks(const std::vector<float>& shadow_depth, int ns, const Eigen::Ma
   glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(v.size() * sizeof(float)), v.data());
 }
 
+// The light map's mip levels and the rocks' shadow factors as the cache keeps them.
+BakedLight read_back(const LightMap& lm, const GlDraw& rocks, bool rocks_shaded) {
+  BakedLight b;
+  b.xy = lm.xy;
+  glBindTexture(GL_TEXTURE_2D, lm.texture);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  for (int level = 0;; ++level) {
+    GLint w = 0, h = 0;
+    glGetTexLevelParameteriv(GL_TEXTURE_2D, level, GL_TEXTURE_WIDTH, &w);
+    glGetTexLevelParameteriv(GL_TEXTURE_2D, level, GL_TEXTURE_HEIGHT, &h);
+    if (w <= 0 || h <= 0) break;
+    BakedLight::Level& l = b.levels.emplace_back();
+    l.width = w;
+    l.height = h;
+    l.texels.resize(static_cast<size_t>(w) * h);
+    glGetTexImage(GL_TEXTURE_2D, level, GL_RED, GL_UNSIGNED_BYTE, l.texels.data());
+    if (w == 1 && h == 1) break;
+  }
+  if (rocks_shaded)
+    for (size_t i = 0; i < rocks.vertices.size(); i += kFloatsPerVertex)
+      b.rock_shadow.push_back(rocks.vertices[i + 7]);
+  return b;
+}
+
+// Whether a cached bake fits this scene: the light map's size and one factor per rock vertex
+// (or none, when the bake left the rocks lit).
+bool fits(const BakedLight& b, const CameraParams& p, const GlDraw& rocks, bool rocks_shaded) {
+  return b.levels.front().width == p.light_map_px && b.levels.front().height == p.light_map_px &&
+         b.rock_shadow.size() == (rocks_shaded ? rocks.vertices.size() / kFloatsPerVertex : 0);
+}
+
+// The cached light on the GPU: the light map's levels as baked, the rocks' factors in their
+// vertex buffer.
+LightMap upload(const BakedLight& b, GlDraw& rocks) {
+  LightMap lm;
+  lm.xy = b.xy;
+  lm.cached = true;
+  glActiveTexture(GL_TEXTURE0);
+  lm.texture = new_texture(GL_R8, b.levels.front().width, b.levels.front().height, GL_RED,
+                           GL_UNSIGNED_BYTE, GL_LINEAR);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  for (size_t level = 0; level < b.levels.size(); ++level) {
+    const BakedLight::Level& l = b.levels[level];
+    glTexImage2D(GL_TEXTURE_2D, static_cast<GLint>(level), GL_R8, l.width, l.height, 0, GL_RED,
+                 GL_UNSIGNED_BYTE, l.texels.data());
+  }
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  if (!b.rock_shadow.empty()) {
+    std::vector<float>& v = rocks.vertices;
+    for (size_t i = 0, k = 0; i < v.size(); i += kFloatsPerVertex, ++k) v[i + 7] = b.rock_shadow[k];
+    glBindBuffer(GL_ARRAY_BUFFER, rocks.vbo);
+    glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(v.size() * sizeof(float)),
+                    v.data());
+  }
+  return lm;
+}
+
 }  // namespace
 
-LightMap bake_light(const CameraParams& p, const World& world, SceneGeometry& scene) {
+LightMap bake_light(const CameraParams& p, const World& world, SceneGeometry& scene,
+                    const BakeCache* cache) {
+  const int ns = p.shadow_map_px;
+  const bool rocks_shaded = ns > 0 && scene.rocks.count > 0;
+  const auto free_vertices = [&scene] {
+    for (GlDraw* d : {&scene.terrain, &scene.rocks}) {
+      d->vertices.clear();
+      d->vertices.shrink_to_fit();
+    }
+  };
+  uint64_t key = 0;
+  if (cache) {
+    key = bake_key(p, world.terrain(), scene, cache->gl_info);
+    const std::optional<BakedLight> b = load_baked_light(cache->dir, key);
+    if (b && fits(*b, p, scene.rocks, rocks_shaded)) {
+      const LightMap lm = upload(*b, scene.rocks);
+      free_vertices();
+      return lm;
+    }
+  }
   const Eigen::Vector3f sun = sun_direction(p);
   Box all;
   for (const Tile& t : scene.tiles) all.add(t.box.lo), all.add(t.box.hi);
   const Eigen::Matrix4f light_vp = sun_view_projection(sun, all);
-  const int ns = p.shadow_map_px;
   GLuint shadow_tex = 0, shadow_fbo = 0;
   std::vector<float> shadow_depth;
-  if (ns > 0) shadow_depth = draw_shadow_map(scene, light_vp, ns, shadow_tex, shadow_fbo);
+  if (ns > 0)
+    shadow_depth = draw_shadow_map(scene, light_vp, ns, rocks_shaded, shadow_tex, shadow_fbo);
   const LightMap lm = draw_light_map(p, world.terrain(), scene, sun, light_vp, shadow_tex);
   if (shadow_tex) {
     glDeleteFramebuffers(1, &shadow_fbo);
     glDeleteTextures(1, &shadow_tex);
   }
-  if (ns > 0 && scene.rocks.count)
-    shade_rocks(shadow_depth, ns, light_vp, world.terrain(), scene.rocks);
-  scene.rocks.vertices.clear();
-  scene.rocks.vertices.shrink_to_fit();
+  if (rocks_shaded) shade_rocks(shadow_depth, ns, light_vp, world.terrain(), scene.rocks);
+  if (cache) {
+    save_baked_light(cache->dir, key, read_back(lm, scene.rocks, rocks_shaded), cache->keep);
+    glBindTexture(GL_TEXTURE_2D, lm.texture);
+  }
+  free_vertices();
   return lm;
 }
 

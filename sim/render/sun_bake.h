@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sim/camera_params.h"
+#include "sim/render/bake_cache.h"
 #include "sim/render/geometry.h"
 #include "sim/world.h"
 
@@ -24,13 +25,17 @@ float sun_sees(const std::vector<float>& depth, int size, const Eigen::Matrix4f&
                const Eigen::Vector3f& p, float bias);
 
 struct LightMap {
-  GLuint texture = 0;  // GL_R8, light_map_px a side over the whole terrain, mip-mapped
-  Eigen::Vector4f xy;  // world xy -> texture coordinates: scale xy, offset xy
+  GLuint texture = 0;   // GL_R8, light_map_px a side over the whole terrain, mip-mapped
+  Eigen::Vector4f xy;   // world xy -> texture coordinates: scale xy, offset xy
+  bool cached = false;  // loaded from a BakeCache, not baked
 };
 
 // Bakes the light: returns the terrain's light map and writes the rocks' shadow factors into
-// their vertex buffer (the rocks' CPU copy of the vertices is freed). shadow_map_px = 0: no
-// shadows, Lambert only. Leaves the light map bound to GL_TEXTURE0.
-LightMap bake_light(const CameraParams& p, const World& world, SceneGeometry& scene);
+// their vertex buffer (the CPU copies of the terrain's and the rocks' vertices are freed).
+// shadow_map_px = 0: no shadows, Lambert only. With a cache, loads the light baked before for
+// this scene and sun when there is one, and keeps what it bakes otherwise. Leaves the light map
+// bound to GL_TEXTURE0.
+LightMap bake_light(const CameraParams& p, const World& world, SceneGeometry& scene,
+                    const BakeCache* cache = nullptr);
 
 }  // namespace roverloop::sim::render

@@ -247,7 +247,8 @@ TEST(Sweep, AnEpisodeThatBlowsUpItsMemoryIsRecordedAsOutOfMemory) {
 }
 
 // `roverloop` forks its episodes without exec; ROVERLOOP_EPISODE_EXEC=1 makes it exec each one.
-// Both give the same episodes bit for bit, and a forked episode keeps an exec'd one's limits.
+// The configurations of one world share its baked light, unless --no-bake-cache. Forked episodes
+// that share the light and exec'd ones that bake their own are the same bit for bit.
 TEST(Sweep, ForkedEpisodesAreTheExecdEpisodesBitForBit) {
   const fs::path d = dir("fork");
   const fs::path spec = d / "fork.yaml";
@@ -260,13 +261,19 @@ TEST(Sweep, ForkedEpisodesAreTheExecdEpisodesBitForBit) {
   auto [st, out] = run("sweep " + spec.string() + " --jobs 2 --out " + (d / "fork").string());
   ASSERT_EQ(st, 0) << out;
   setenv("ROVERLOOP_EPISODE_EXEC", "1", 1);
-  std::tie(st, out) = run("sweep " + spec.string() + " --jobs 2 --out " + (d / "exec").string());
+  std::tie(st, out) =
+      run("sweep " + spec.string() + " --jobs 2 --no-bake-cache --out " + (d / "exec").string());
   unsetenv("ROVERLOOP_EPISODE_EXEC");
   ASSERT_EQ(st, 0) << out;
   EXPECT_EQ(slurp(d / "fork" / "summary.csv"), slurp(d / "exec" / "summary.csv"));
-  int episodes = 0;
+  EXPECT_FALSE(fs::exists(d / "fork" / "bake-cache"));  // removed at the end
+  int episodes = 0, cached = 0, exec_cached = 0;
   for (const auto& e : fs::directory_iterator(d / "fork" / "episodes")) {
     const fs::path other = d / "exec" / "episodes" / e.path().filename();
+    cached +=
+        nlohmann::json::parse(slurp(e.path() / "summary.json"))["timing"]["light_cached"] == true;
+    exec_cached +=
+        nlohmann::json::parse(slurp(other / "summary.json"))["timing"]["light_cached"] == true;
     for (const char* f : {"trajectory.csv", "perception.jsonl"}) {
       const std::string a = slurp(e.path() / f);
       ASSERT_FALSE(a.empty()) << e.path() / f;
@@ -278,6 +285,9 @@ TEST(Sweep, ForkedEpisodesAreTheExecdEpisodesBitForBit) {
     ++episodes;
   }
   EXPECT_EQ(episodes, 8);
+  // seed by seed, two at a time: the two configurations that start a seed's world bake it
+  EXPECT_GE(cached, 4);
+  EXPECT_EQ(exec_cached, 0);
 }
 
 TEST(Sweep, AForkedEpisodeThatBlowsUpItsMemoryIsRecordedAsOutOfMemory) {
