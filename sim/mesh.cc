@@ -6,6 +6,8 @@
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
 #include <filesystem>
+#include <map>
+#include <mutex>
 #include <stdexcept>
 
 namespace roverloop::sim {
@@ -58,8 +60,9 @@ void append_box(Mesh& m, const Eigen::Vector3f& c, const Eigen::Vector3f& h) {
     }
 }
 
-Mesh load_mesh(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such mesh file");
+namespace {
+
+Mesh read_mesh(const std::string& path) {
   Assimp::Importer imp;
   const aiScene* scene =
       imp.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
@@ -84,6 +87,32 @@ Mesh load_mesh(const std::string& path) {
     }
   }
   if (m.indices.empty()) throw std::runtime_error(path + ": the file holds no triangles");
+  return m;
+}
+
+}  // namespace
+
+Mesh load_mesh(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw std::runtime_error(path + ": no such mesh file");
+  // the meshes read before in this process, by path, size and modification time: the episodes
+  // a sweep forks from one process, and those the Python API runs, read each file once
+  struct Read {
+    uintmax_t size;
+    fs::file_time_type modified;
+    Mesh mesh;
+  };
+  static std::mutex mutex;
+  static std::map<std::string, Read> read;
+  const uintmax_t size = fs::file_size(path, ec);
+  const fs::file_time_type modified = fs::last_write_time(path, ec);
+  const std::lock_guard<std::mutex> lock(mutex);
+  const auto it = read.find(path);
+  if (it != read.end() && it->second.size == size && it->second.modified == modified)
+    return it->second.mesh;
+  Mesh m = read_mesh(path);
+  read[path] = {size, modified, m};
   return m;
 }
 

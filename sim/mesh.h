@@ -24,7 +24,8 @@ void append_transformed(Mesh& dst, const Mesh& src, const Eigen::Isometry3f& X);
 void append_box(Mesh& m, const Eigen::Vector3f& centre, const Eigen::Vector3f& half);
 
 // Loads the first meshes of a file with assimp (OBJ, glTF/GLB, PLY, ...), merged, triangulated.
-// Throws std::runtime_error naming the file and what is wrong.
+// A file read before in this process, unchanged since (size and modification time), is not read
+// again. Throws std::runtime_error naming the file and what is wrong.
 Mesh load_mesh(const std::string& path);
 
 struct NamedMesh {

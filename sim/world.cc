@@ -62,6 +62,21 @@ std::string resolve_asset(const std::string& path) {
   return path;
 }
 
+void preload_meshes(const WorldScenario& sc) {
+  std::vector<std::string> files{resolve_asset(sc.rover.model)};
+  std::error_code ec;
+  if (!sc.world.rocks.mesh_library.empty())
+    for (const auto& e :
+         std::filesystem::directory_iterator(resolve_asset(sc.world.rocks.mesh_library), ec))
+      if (e.is_regular_file() && e.path().extension() != ".mtl") files.push_back(e.path().string());
+  for (const std::string& f : files) {
+    try {
+      load_mesh(f);
+    } catch (const std::exception&) {  // the world says what is wrong with it
+    }
+  }
+}
+
 static RockParams library_resolved(RockParams p) {
   if (!p.mesh_library.empty()) p.mesh_library = resolve_asset(p.mesh_library);
   return p;

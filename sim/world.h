@@ -27,6 +27,11 @@ struct ContactEvent {
 // Resolves a path of the scenario (an asset): as given, else relative to the source tree.
 std::string resolve_asset(const std::string& path);
 
+// Reads the meshes a world of this scenario reads (the rover's model, the rock library), so that
+// the worlds built later in this process, or in its forks, find them read (load_mesh). A mesh
+// that cannot be read is left for the world to report.
+void preload_meshes(const WorldScenario& scenario);
+
 class World {
  public:
   explicit World(const WorldScenario& scenario);

@@ -23,20 +23,26 @@ cv::Scalar behaviour_colour(nav::Behaviour b) {
 MapView::MapView(const sim::World& world, const sim::Scenario& s, int px)
     : half_(world.terrain().half_size()), scale_(px / (2 * half_)), rover_(s.rover) {
   const sim::Terrain& t = world.terrain();
-  background_.create(px, px, CV_8UC3);
   const double lo = t.min_height(), hi = t.max_height();
-  for (int r = 0; r < px; ++r)
-    for (int c = 0; c < px; ++c) {
-      const double x = -half_ + (c + 0.5) / scale_, y = half_ - (r + 0.5) / scale_;
-      const Eigen::Vector3d n = t.normal(x, y, 0.15);
+  // the relief, shaded at the centre of every kShadeStep x kShadeStep block and interpolated
+  // between (the shading's normal spans 0.15 m, several pixels): a ninth of the terrain lookups
+  constexpr int kShadeStep = 3;
+  const int n = std::max(1, (px + kShadeStep - 1) / kShadeStep);
+  const double block_m = static_cast<double>(px) / n / scale_;
+  cv::Mat shaded(n, n, CV_8UC3);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) {
+      const double x = -half_ + (c + 0.5) * block_m, y = half_ - (r + 0.5) * block_m;
+      const Eigen::Vector3d nrm = t.normal(x, y, 0.15);
       const double shade =
-          std::clamp(0.55 + 0.45 * n.dot(Eigen::Vector3d(-0.5, 0.5, 0.7).normalized()), 0.0, 1.0);
+          std::clamp(0.55 + 0.45 * nrm.dot(Eigen::Vector3d(-0.5, 0.5, 0.7).normalized()), 0.0, 1.0);
       const double h = hi > lo ? (t.height(x, y) - lo) / (hi - lo) : 0.5;
       const double v = 255 * shade * (0.75 + 0.25 * h);
-      background_.at<cv::Vec3b>(r, c) =
+      shaded.at<cv::Vec3b>(r, c) =
           cv::Vec3b(cv::saturate_cast<uint8_t>(0.55 * v), cv::saturate_cast<uint8_t>(0.68 * v),
                     cv::saturate_cast<uint8_t>(0.95 * v));
     }
+  cv::resize(shaded, background_, cv::Size(px, px), 0, 0, cv::INTER_LINEAR);
   const double hazard =
       s.limits.hazard_height_m > 0 ? s.limits.hazard_height_m : s.rover.clearance_m;
   for (const sim::Rock& k : world.rocks()) {

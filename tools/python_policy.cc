@@ -3,6 +3,7 @@
 #include <pybind11/embed.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 
 #include "python/observation.h"
@@ -34,6 +35,15 @@ PyConfig* interpreter_config(PyConfig& c) {
 void start_interpreter() {
   static PyConfig config;
   static const py::scoped_interpreter interpreter{interpreter_config(config), 0, nullptr, false};
+  // a forked episode ends with quick_exit (no static destructors): what the policy printed is
+  // written out all the same
+  static const bool flushed_at_quick_exit =
+      std::at_quick_exit([] {
+        const PyGILState_STATE g = PyGILState_Ensure();
+        PyRun_SimpleString("import sys\nsys.stdout.flush()\nsys.stderr.flush()\n");
+        PyGILState_Release(g);
+      }) == 0;
+  (void)flushed_at_quick_exit;
 }
 
 // Python's error in one line: its type and message, and where it was raised.

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "sim/random.h"
+#include "sim/world.h"
 #include "tools/commands.h"
 #include "tools/episode_io.h"
 #include "tools/episode_runner.h"
@@ -157,6 +158,7 @@ std::vector<Case> load_cases(const RegressOptions& o) {
   for (const fs::path& f : files) {
     const sim::Scenario s = load_scenario(f.string(), o.set, true);
     if (s.expect.outcome.empty() && s.expect.seeds.empty()) continue;
+    sim::preload_meshes(s);  // read once here, not once per forked episode
     Case c;
     c.file = f.string();
     c.name = s.name.empty() ? f.stem().string() : s.name;

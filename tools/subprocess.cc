@@ -68,8 +68,12 @@ pid_t start(const Job& j) {
     }
     if (in_process) {  // a single-threaded parent: the fork may run anything
       const int status = j.in_process(static_cast<int>(argv.size()) - 1, argv.data());
+      // the streams flushed and the at_quick_exit handlers run, but not the static destructors
+      // of the process's libraries (LLVM's, Mesa's: a tenth of a short episode's process)
       std::cout.flush();
-      std::exit(status);  // as the exec'd process would end: static destructors, stdio flushed
+      std::cerr.flush();
+      std::fflush(nullptr);
+      std::quick_exit(status);
     }
     execv(argv[0], argv.data());
     _exit(127);

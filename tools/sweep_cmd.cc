@@ -11,14 +11,17 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <set>
 #include <thread>
 
+#include "sim/world.h"
 #include "tools/cli_checks.h"
 #include "tools/commands.h"
 #include "tools/episode_io.h"
 #include "tools/episode_runner.h"
 #include "tools/input_error.h"
 #include "tools/output_file.h"
+#include "tools/scenario_io.h"
 #include "tools/subprocess.h"
 #include "tools/sweep.h"
 #include "tools/sweep_records.h"
@@ -225,6 +228,17 @@ int run_sweep(const SweepOptions& o) {
   std::fprintf(stderr, "sweep %s: %zu episodes in this shard, %zu done, %zu to run, %d at a time\n",
                spec.name.c_str(), mine.size(), mine.size() - todo.size(), todo.size(), jobs);
 
+  // the meshes read once here, not once per forked episode (a scenario that does not load is
+  // its episodes' error)
+  std::set<std::string> preloaded;
+  for (const SweepEpisode& e : todo) {
+    const std::string& file = spec.configs[static_cast<size_t>(e.config)].scenario;
+    if (!preloaded.insert(file).second) continue;
+    try {
+      sim::preload_meshes(load_scenario(file, spec.set, true));
+    } catch (const std::exception&) {
+    }
+  }
   std::vector<Job> list;
   std::vector<EpisodeSpec> specs;
   for (const SweepEpisode& e : todo) {

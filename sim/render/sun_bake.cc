@@ -182,8 +182,11 @@ LightMap upload(const BakedLight& b, GlDraw& rocks) {
   lm.xy = b.xy;
   lm.cached = true;
   glActiveTexture(GL_TEXTURE0);
-  lm.texture = new_texture(GL_R8, b.levels.front().width, b.levels.front().height, GL_RED,
-                           GL_UNSIGNED_BYTE, GL_LINEAR);
+  glGenTextures(1, &lm.texture);  // as new_texture's, but filled once, level by level
+  glBindTexture(GL_TEXTURE_2D, lm.texture);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   for (size_t level = 0; level < b.levels.size(); ++level) {
     const BakedLight::Level& l = b.levels[level];
