@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <opencv2/imgproc.hpp>
 
 #include "sim/render/context.h"
@@ -26,20 +27,95 @@ void Renderer::use_bake_cache(std::filesystem::path dir) { bake_cache_dir() = st
 struct Renderer::Gl {
   render::Context context;  // first: the other members' GL objects live in it
   render::Passes passes;
+  render::BakePrograms bake_programs;
   render::SceneGeometry scene;
   render::LightMap light;
   cv::Mat rgba;     // CV_8UC4, top row first (the view is drawn upside down)
   cv::Mat surface;  // CV_32FC2 pass 1's surface (ground truth), top row first
   cv::Mat accum;    // CV_32FC4 sub-frame colour sum (motion blur)
-  Gl(int w, int h) : context(w, h), passes(w, h) {}
+  Gl(int w, int h) : context(w, h), passes(w, h), width(w), height(h) {}
+  int width, height;
 };
+
+namespace {
+
+int thread_count() {
+  std::error_code ec;
+  int n = 0;
+  for (auto it = std::filesystem::directory_iterator("/proc/self/task", ec);
+       !ec && it != std::filesystem::directory_iterator(); it.increment(ec))
+    ++n;
+  return ec ? -1 : n;
+}
+
+// A small scene that draws with every program and state a renderer uses: relief, a rock in the
+// sun with one in its shadow, the rover; light and shadow maps of 64 texels (the programs'
+// variants do not depend on a texture's size).
+WorldScenario warm_up_scene(const CameraParams& p) {
+  WorldScenario s;
+  s.world.rocks.random = false;
+  s.world.terrain.size_m = 4.0;
+  s.world.terrain.rms_slope_deg = 2.0;
+  s.world.rocks.explicit_rocks = {{1.0, 0.2, 0.4, 0.3, false}, {1.3, -0.1, 0.2, 0.1, true}};
+  s.rover.start.x_m = 0.0;
+  s.camera = p;
+  s.camera.light_map_px = 64;
+  if (s.camera.shadow_map_px > 0) s.camera.shadow_map_px = 64;
+  return s;
+}
+
+}  // namespace
+
+std::unique_ptr<Renderer::Gl>& Renderer::prepared_gl() {
+  static std::unique_ptr<Gl> gl;
+  return gl;
+}
+
+bool Renderer::prepare(const CameraParams& p) {
+  const char* threads = std::getenv("LP_NUM_THREADS");
+  if (!threads || std::string(threads) != "0" || thread_count() != 1) return false;
+  // Mesa's shader cache runs a thread of its own: off while this context is made (the programs
+  // compiled here are kept in it, so there is nothing to load from the cache afterwards)
+  const bool set_cache = setenv("MESA_SHADER_CACHE_DISABLE", "true", 0) == 0 &&
+                         std::string(std::getenv("MESA_SHADER_CACHE_DISABLE")) == "true";
+  // and OpenCV's thread pool (the lens and the sensor's parallel loops would start it) is not
+  // started here: the forks start their own
+  const int cv_threads = cv::getNumThreads();
+  cv::setNumThreads(0);
+  std::unique_ptr<Gl> gl;
+  {
+    const WorldScenario s = warm_up_scene(p);
+    const World w(s);
+    Renderer r(s.camera, w, 0);
+    CameraImage img;
+    const View v{w.rover().X_WB * r.X_BC_, w.rover().X_WB};
+    r.render(v, v, img, Outputs::kGroundTruth);
+    r.render(v, v, img, Outputs::kColour);
+    gl = std::move(r.gl_);
+  }
+  if (set_cache) unsetenv("MESA_SHADER_CACHE_DISABLE");
+  cv::setNumThreads(cv_threads);
+  gl->scene = {};  // the small scene's buffers stay in the context, unused
+  gl->light = {};
+  prepared_gl() = std::move(gl);
+  return thread_count() == 1;
+}
+
+std::unique_ptr<Renderer::Gl> Renderer::make_gl(int width, int height) {
+  std::unique_ptr<Gl>& ready = prepared_gl();
+  if (ready && ready->width == width && ready->height == height) {
+    ready->context.make_current();
+    return std::move(ready);
+  }
+  return std::make_unique<Gl>(width, height);
+}
 
 Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
     : p_(p),
       K_(Intrinsics::from(p)),
       view_(pinhole_view(K_)),
       X_BC_(camera_in_body(p)),
-      gl_(std::make_unique<Gl>(p.width_px, p.height_px)),
+      gl_(make_gl(p.width_px, p.height_px)),
       info_(gl_->context.info()),
       sensor_(p, seed),
       blur_ticks_(static_cast<size_t>(std::max<long long>(
@@ -51,10 +127,10 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
   scene.rover = render::build_mesh(world.rover_mesh(), static_cast<float>(kRoverId));
   scene.rover.vertices.clear();
   if (bake_cache_dir().empty()) {
-    gl_->light = render::bake_light(p_, world, scene);
+    gl_->light = render::bake_light(p_, world, scene, gl_->bake_programs);
   } else {
     const render::BakeCache cache{bake_cache_dir(), info_};
-    gl_->light = render::bake_light(p_, world, scene, &cache);
+    gl_->light = render::bake_light(p_, world, scene, gl_->bake_programs, &cache);
   }
   glBindFramebuffer(GL_FRAMEBUFFER, gl_->passes.surface_fbo());
   glViewport(0, 0, p.width_px, p.height_px);

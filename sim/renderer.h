@@ -61,6 +61,17 @@ class Renderer {
   // Whether this renderer loaded its light from the bake cache.
   bool light_cached() const;
 
+  // Makes a GL context for p's frame size, compiles the renderer's programs and draws a small
+  // scene with them (llvmpipe compiles a program's variants at its first draw), and keeps it all
+  // for the next renderer of this process with that frame size. A batch that forks its episodes
+  // calls it first: each fork then starts with a context and its programs compiled (a renderer
+  // that makes its own spends about 0.1 s on it, with Mesa's shader cache). Only with
+  // LP_NUM_THREADS=0 in a single-threaded process (a fork of a process with threads may only
+  // exec); false when it made nothing or when the process has a thread more after it.
+  static bool prepare(const CameraParams& p);
+  // Whether a context that prepare() made waits for a renderer.
+  static bool prepared() { return prepared_gl() != nullptr; }
+
   const std::string& gl_info() const { return info_; }  // vendor, renderer, version
   const Intrinsics& intrinsics() const { return K_; }
   struct Triangles {
@@ -79,6 +90,8 @@ class Renderer {
 
  private:
   struct Gl;
+  static std::unique_ptr<Gl>& prepared_gl();  // prepare()'s, until a renderer takes it
+  static std::unique_ptr<Gl> make_gl(int width, int height);
   void read_ground_truth(CameraImage& out) const;
   CameraParams p_;
   Intrinsics K_;      // the output camera

@@ -1,11 +1,14 @@
 #include "tools/episode_runner.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <thread>
 
+#include "sim/renderer.h"
+#include "sim/world.h"
 #include "tools/input_error.h"
 
 namespace roverloop {
@@ -42,6 +45,22 @@ int episode_parallelism(int requested) {
   setenv("LP_NUM_THREADS", "0", 0);
   return requested > 0 ? requested
                        : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+void prepare_episodes(const std::vector<sim::Scenario>& scenarios,
+                      const std::vector<std::string>& launcher) {
+  for (const sim::Scenario& s : scenarios) sim::preload_meshes(s);
+  if (scenarios.empty() || !launcher.empty() || !self_main()) return;
+  bool prepared = false;
+  try {
+    prepared = sim::Renderer::prepare(scenarios.front().camera);
+  } catch (const std::exception&) {  // no OSMesa: each episode says so
+    return;
+  }
+  if (!prepared && !single_threaded_process())
+    std::fprintf(stderr,
+                 "roverloop: the GL context made before forking left a thread running: each "
+                 "episode is exec'd instead (slower by about 0.2 s)\n");
 }
 
 nlohmann::json episode_record(const EpisodeSpec& e, const ProcessResult& pr) {

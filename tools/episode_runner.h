@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/scenario.h"
 #include "tools/subprocess.h"
 
 namespace roverloop {
@@ -36,6 +37,13 @@ Job episode_job(const EpisodeSpec& e);
 // render on their own thread (LP_NUM_THREADS=0, unless the user set it): with one episode per
 // core that is llvmpipe's fastest.
 int episode_parallelism(int requested);
+
+// Readies this process to fork episodes of these scenarios (after episode_parallelism): reads
+// their meshes, and, when the episodes will be forks of it (no launcher), makes the first
+// scenario's GL context and compiles its programs (sim::Renderer::prepare), so that no episode
+// does either again.
+void prepare_episodes(const std::vector<sim::Scenario>& scenarios,
+                      const std::vector<std::string>& launcher);
 
 // What an episode left: {"outcome", "cause"} and, when it finished, "metrics", "end_time_s" and
 // the scorecard's headline figures under "score". Outcomes beyond a run's own: "hang" (wall-time

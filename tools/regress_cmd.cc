@@ -13,7 +13,6 @@
 #include <sstream>
 
 #include "sim/random.h"
-#include "sim/world.h"
 #include "tools/commands.h"
 #include "tools/episode_io.h"
 #include "tools/episode_runner.h"
@@ -158,7 +157,6 @@ std::vector<Case> load_cases(const RegressOptions& o) {
   for (const fs::path& f : files) {
     const sim::Scenario s = load_scenario(f.string(), o.set, true);
     if (s.expect.outcome.empty() && s.expect.seeds.empty()) continue;
-    sim::preload_meshes(s);  // read once here, not once per forked episode
     Case c;
     c.file = f.string();
     c.name = s.name.empty() ? f.stem().string() : s.name;
@@ -178,6 +176,9 @@ std::vector<Case> load_cases(const RegressOptions& o) {
 void run_cases(const RegressOptions& o, std::vector<Case>& cases) {
   const std::vector<std::string> launcher = parse_launcher(o.launcher);
   const int jobs = episode_parallelism(o.jobs);
+  std::vector<sim::Scenario> scenarios;  // loaded before: load_cases
+  for (const Case& c : cases) scenarios.push_back(load_scenario(c.file, o.set, true));
+  prepare_episodes(scenarios, launcher);
   std::vector<Job> list;
   std::vector<EpisodeSpec> specs;
   std::vector<std::pair<size_t, int>> owner;  // per job: case index, seed (-1: the scenario's)

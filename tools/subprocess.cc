@@ -20,13 +20,9 @@ namespace roverloop {
 
 std::string self_path() { return std::filesystem::read_symlink("/proc/self/exe").string(); }
 
-namespace {
-
-MainFunction g_self_main = nullptr;  // set once by the executable's main, before any job
-
 // A fork of a process with other threads holds only the forking one, and any lock another held
 // stays locked: only then does a child have to exec.
-bool single_threaded() {
+bool single_threaded_process() {
   std::error_code ec;
   int n = 0;
   for (auto it = std::filesystem::directory_iterator("/proc/self/task", ec);
@@ -35,6 +31,10 @@ bool single_threaded() {
   return !ec && n == 1;
 }
 
+namespace {
+
+MainFunction g_self_main = nullptr;  // set once by the executable's main, before any job
+
 using Clock = std::chrono::steady_clock;
 
 pid_t start(const Job& j) {
@@ -42,7 +42,7 @@ pid_t start(const Job& j) {
   for (const std::string& a : j.argv) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   const pid_t parent = getpid();
-  const bool in_process = j.in_process && single_threaded();
+  const bool in_process = j.in_process && single_threaded_process();
   // what this process buffered would otherwise be written again by the child
   std::fflush(nullptr);
   std::cout.flush();

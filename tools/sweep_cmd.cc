@@ -13,8 +13,8 @@
 #include <map>
 #include <set>
 #include <thread>
+#include <tuple>
 
-#include "sim/world.h"
 #include "tools/cli_checks.h"
 #include "tools/commands.h"
 #include "tools/episode_io.h"
@@ -156,6 +156,27 @@ EpisodeSpec episode_spec(const SweepSpec& spec, const SweepEpisode& e, const fs:
   return es;
 }
 
+// Seed by seed, so that the configurations of one world find its baked light in the cache (which
+// keeps only the newest entries): each seed's first configuration of a scenario bakes, and the
+// others of that seed come `jobs` places later, once it has (episodes start in this order, `jobs`
+// at a time).
+void order_for_bake_cache(std::vector<SweepEpisode>& todo, const SweepSpec& spec, int jobs) {
+  std::map<std::string, int> first_config;  // per scenario file
+  for (const SweepConfig& c : spec.configs) first_config.emplace(c.scenario, c.id);
+  std::map<int, int> seed_rank;
+  for (const SweepEpisode& e : todo) seed_rank.emplace(e.seed, 0);
+  int rank = 0;
+  for (auto& [seed, r] : seed_rank) r = rank++;
+  auto place = [&](const SweepEpisode& e) {
+    const bool bakes =
+        first_config[spec.configs[static_cast<size_t>(e.config)].scenario] == e.config;
+    return std::make_tuple(seed_rank[e.seed] + (bakes ? 0 : jobs), bakes ? 0 : 1, e.config);
+  };
+  std::stable_sort(todo.begin(), todo.end(), [&](const SweepEpisode& a, const SweepEpisode& b) {
+    return place(a) < place(b);
+  });
+}
+
 // The progress line: a bar on a terminal, a line per episode in a log.
 class SweepProgress {
  public:
@@ -218,27 +239,26 @@ int run_sweep(const SweepOptions& o) {
   std::vector<SweepEpisode> todo;
   for (const SweepEpisode& e : mine)
     if (!done.count(e.key())) todo.push_back(e);
-  // seed by seed: the configurations of one world run one after another, so that they find its
-  // baked light in the cache (which keeps only the newest entries)
-  std::stable_sort(todo.begin(), todo.end(),
-                   [](const SweepEpisode& a, const SweepEpisode& b) { return a.seed < b.seed; });
+  order_for_bake_cache(todo, spec, jobs);
   const fs::path cache = dir / "bake-cache";
   std::error_code ec;
   fs::remove_all(cache, ec);  // a cache is one sweep's (another build may have written it)
   std::fprintf(stderr, "sweep %s: %zu episodes in this shard, %zu done, %zu to run, %d at a time\n",
                spec.name.c_str(), mine.size(), mine.size() - todo.size(), todo.size(), jobs);
 
-  // the meshes read once here, not once per forked episode (a scenario that does not load is
-  // its episodes' error)
-  std::set<std::string> preloaded;
+  // meshes, GL context and programs made once here, not once per forked episode (a scenario
+  // that does not load is its episodes' error)
+  std::set<std::string> files;
+  std::vector<sim::Scenario> scenarios;
   for (const SweepEpisode& e : todo) {
     const std::string& file = spec.configs[static_cast<size_t>(e.config)].scenario;
-    if (!preloaded.insert(file).second) continue;
+    if (!files.insert(file).second) continue;
     try {
-      sim::preload_meshes(load_scenario(file, spec.set, true));
+      scenarios.push_back(load_scenario(file, spec.set, true));
     } catch (const std::exception&) {
     }
   }
+  prepare_episodes(scenarios, launcher);
   std::vector<Job> list;
   std::vector<EpisodeSpec> specs;
   for (const SweepEpisode& e : todo) {

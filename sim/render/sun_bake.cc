@@ -58,8 +58,8 @@ namespace {
 // comparison texture in `tex` (with its framebuffer `fbo`) and, when `read`, read back (the
 // rocks' shadow factors need it; the terrain's light map samples the texture).
 std::vector<float> draw_shadow_map(const SceneGeometry& scene, const Eigen::Matrix4f& light_vp,
-                                   int ns, bool read, GLuint& tex, GLuint& fbo) {
-  const GLuint program = link(shaders::shadow_vertex, shaders::shadow_fragment);
+                                   int ns, bool read, GLuint& program, GLuint& tex, GLuint& fbo) {
+  if (!program) program = link(shaders::shadow_vertex, shaders::shadow_fragment);
   tex = new_texture(GL_DEPTH_COMPONENT24, ns, ns, GL_DEPTH_COMPONENT, GL_FLOAT, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
@@ -83,7 +83,6 @@ std::vector<float> draw_shadow_map(const SceneGeometry& scene, const Eigen::Matr
     for (const Tile& t : scene.tiles) draw_range(d == &scene.terrain ? t.levels.front() : t.rocks);
   }
   glDisable(GL_POLYGON_OFFSET_FILL);
-  glDeleteProgram(program);
   std::vector<float> depth;
   if (!read) return depth;
   depth.resize(static_cast<size_t>(ns) * ns);
@@ -93,7 +92,7 @@ std::vector<float> draw_shadow_map(const SceneGeometry& scene, const Eigen::Matr
 
 // The terrain's light map: Lambert x shadow at each texel's ground point, seen from above.
 LightMap draw_light_map(const CameraParams& p, const Terrain& terrain, const SceneGeometry& scene,
-                        const Eigen::Vector3f& sun, const Eigen::Matrix4f& light_vp,
+                        const Eigen::Vector3f& sun, const Eigen::Matrix4f& light_vp, GLuint& bake,
                         GLuint shadow_tex) {
   const int nl = p.light_map_px;
   GLuint bake_fbo = 0;
@@ -103,7 +102,7 @@ LightMap draw_light_map(const CameraParams& p, const Terrain& terrain, const Sce
   Eigen::Matrix4f top = Eigen::Matrix4f::Identity();  // world xy in [-half, half]^2 -> clip
   top(0, 0) = top(1, 1) = 1 / half;
   lm.xy = Eigen::Vector4f(0.5f / half, 0.5f / half, 0.5f, 0.5f);
-  const GLuint bake = link(shaders::bake_vertex, shaders::bake_fragment);
+  if (!bake) bake = link(shaders::bake_vertex, shaders::bake_fragment);
   glViewport(0, 0, nl, nl);
   glDisable(GL_DEPTH_TEST);
   glClearColor(1, 0, 0, 1);
@@ -123,7 +122,6 @@ LightMap draw_light_map(const CameraParams& p, const Terrain& terrain, const Sce
   glGenerateMipmap(GL_TEXTURE_2D);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
   glFinish();
-  glDeleteProgram(bake);
   glDeleteFramebuffers(1, &bake_fbo);
   return lm;
 }
@@ -208,7 +206,7 @@ LightMap upload(const BakedLight& b, GlDraw& rocks) {
 }  // namespace
 
 LightMap bake_light(const CameraParams& p, const World& world, SceneGeometry& scene,
-                    const BakeCache* cache) {
+                    BakePrograms& programs, const BakeCache* cache) {
   const int ns = p.shadow_map_px;
   const bool rocks_shaded = ns > 0 && scene.rocks.count > 0;
   const auto free_vertices = [&scene] {
@@ -234,8 +232,10 @@ LightMap bake_light(const CameraParams& p, const World& world, SceneGeometry& sc
   GLuint shadow_tex = 0, shadow_fbo = 0;
   std::vector<float> shadow_depth;
   if (ns > 0)
-    shadow_depth = draw_shadow_map(scene, light_vp, ns, rocks_shaded, shadow_tex, shadow_fbo);
-  const LightMap lm = draw_light_map(p, world.terrain(), scene, sun, light_vp, shadow_tex);
+    shadow_depth =
+        draw_shadow_map(scene, light_vp, ns, rocks_shaded, programs.shadow, shadow_tex, shadow_fbo);
+  const LightMap lm =
+      draw_light_map(p, world.terrain(), scene, sun, light_vp, programs.light, shadow_tex);
   if (shadow_tex) {
     glDeleteFramebuffers(1, &shadow_fbo);
     glDeleteTextures(1, &shadow_tex);

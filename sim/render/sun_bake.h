@@ -25,9 +25,15 @@ float sun_sees(const std::vector<float>& depth, int size, const Eigen::Matrix4f&
                const Eigen::Vector3f& p, float bias);
 
 struct LightMap {
-  GLuint texture = 0;   // GL_R8, light_map_px a side over the whole terrain, mip-mapped
-  Eigen::Vector4f xy;   // world xy -> texture coordinates: scale xy, offset xy
-  bool cached = false;  // loaded from a BakeCache, not baked
+  GLuint texture = 0;  // GL_R8, light_map_px a side over the whole terrain, mip-mapped
+  Eigen::Vector4f xy = Eigen::Vector4f::Zero();  // world xy -> texture coordinates: scale, offset
+  bool cached = false;                           // loaded from a BakeCache, not baked
+};
+
+// The bake's two programs, linked by its first use and kept with the context: a renderer made
+// from a prepared context (Renderer::prepare) finds them compiled.
+struct BakePrograms {
+  GLuint shadow = 0, light = 0;
 };
 
 // Bakes the light: returns the terrain's light map and writes the rocks' shadow factors into
@@ -36,6 +42,6 @@ struct LightMap {
 // this scene and sun when there is one, and keeps what it bakes otherwise. Leaves the light map
 // bound to GL_TEXTURE0.
 LightMap bake_light(const CameraParams& p, const World& world, SceneGeometry& scene,
-                    const BakeCache* cache = nullptr);
+                    BakePrograms& programs, const BakeCache* cache = nullptr);
 
 }  // namespace roverloop::sim::render

@@ -133,5 +133,31 @@ TEST(BakeCache, TheFolderKeepsTheNewestEntries) {
   EXPECT_TRUE(render::load_baked_light(cache.dir, 5));
 }
 
+// A batch prepares a context before it forks its episodes; a renderer that takes it draws what a
+// renderer with a context of its own draws, and the process keeps one thread (or it could not
+// fork episodes without exec).
+int thread_count() {
+  int n = 0;
+  for ([[maybe_unused]] const auto& t : fs::directory_iterator("/proc/self/task")) ++n;
+  return n;
+}
+
+TEST(PreparedContext, DrawsWhatAFreshContextDrawsAndStartsNoThread) {
+  if (thread_count() > 1) GTEST_SKIP() << "needs a process of its own (CTest runs it so)";
+  setenv("LP_NUM_THREADS", "0", 1);
+  const WorldScenario s = lit_world();
+  ASSERT_TRUE(Renderer::prepare(s.camera));
+  EXPECT_TRUE(Renderer::prepared());
+  EXPECT_EQ(thread_count(), 1);
+  const World w(s);
+  const cv::Mat from_prepared = frame(s, w);
+  EXPECT_FALSE(Renderer::prepared());  // taken
+  const cv::Mat from_fresh = frame(s, w);
+  EXPECT_EQ(cv::norm(from_prepared, from_fresh, cv::NORM_INF), 0.0);
+  // the fresh context started Mesa's shader-cache thread: no context is prepared any more
+  EXPECT_FALSE(Renderer::prepare(s.camera));
+  EXPECT_FALSE(Renderer::prepared());
+}
+
 }  // namespace
 }  // namespace roverloop::sim

@@ -285,7 +285,8 @@ TEST(Sweep, ForkedEpisodesAreTheExecdEpisodesBitForBit) {
     ++episodes;
   }
   EXPECT_EQ(episodes, 8);
-  // seed by seed, two at a time: the two configurations that start a seed's world bake it
+  // each seed's first configuration bakes its world's light and the other three load it (unless
+  // a bake took longer than a whole other episode)
   EXPECT_GE(cached, 4);
   EXPECT_EQ(exec_cached, 0);
 }
