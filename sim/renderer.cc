@@ -67,8 +67,10 @@ WorldScenario warm_up_scene(const CameraParams& p) {
 }  // namespace
 
 std::unique_ptr<Renderer::Gl>& Renderer::prepared_gl() {
-  static std::unique_ptr<Gl> gl;
-  return gl;
+  // never destroyed: a context kept to the end goes with the process (destroying it at exit
+  // would only cost time, and would run after Mesa's own exit handlers)
+  static auto* gl = new std::unique_ptr<Gl>();
+  return *gl;
 }
 
 bool Renderer::prepare(const CameraParams& p) {
@@ -82,8 +84,7 @@ bool Renderer::prepare(const CameraParams& p) {
   // started here: the forks start their own
   const int cv_threads = cv::getNumThreads();
   cv::setNumThreads(0);
-  std::unique_ptr<Gl> gl;
-  {
+  {  // the renderer leaves its GL for the next one when it ends
     const WorldScenario s = warm_up_scene(p);
     const World w(s);
     Renderer r(s.camera, w, 0);
@@ -91,14 +92,10 @@ bool Renderer::prepare(const CameraParams& p) {
     const View v{w.rover().X_WB * r.X_BC_, w.rover().X_WB};
     r.render(v, v, img, Outputs::kGroundTruth);
     r.render(v, v, img, Outputs::kColour);
-    gl = std::move(r.gl_);
   }
   if (set_cache) unsetenv("MESA_SHADER_CACHE_DISABLE");
   cv::setNumThreads(cv_threads);
-  gl->scene = {};  // the small scene's buffers stay in the context, unused
-  gl->light = {};
-  prepared_gl() = std::move(gl);
-  return thread_count() == 1;
+  return prepared() && thread_count() == 1;
 }
 
 std::unique_ptr<Renderer::Gl> Renderer::make_gl(int width, int height) {
@@ -138,7 +135,17 @@ Renderer::Renderer(const CameraParams& p, const World& world, uint64_t seed)
   glFrontFace(GL_CW);  // the view is drawn upside down (rows top first): CCW shows as CW
 }
 
-Renderer::~Renderer() = default;
+Renderer::~Renderer() {
+  // The GL is left for the next renderer of this process with this frame size, when no other is
+  // kept: it has its programs compiled, and destroying a context costs more than the frame's
+  // objects it frees (a tenth of a short forked episode). A prepared context is one of these.
+  if (!gl_ || prepared()) return;
+  gl_->context.make_current();
+  render::release(gl_->scene);
+  glDeleteTextures(1, &gl_->light.texture);
+  gl_->light = {};
+  prepared_gl() = std::move(gl_);
+}
 
 bool Renderer::light_cached() const { return gl_->light.cached; }
 

@@ -63,13 +63,14 @@ class Renderer {
 
   // Makes a GL context for p's frame size, compiles the renderer's programs and draws a small
   // scene with them (llvmpipe compiles a program's variants at its first draw), and keeps it all
-  // for the next renderer of this process with that frame size. A batch that forks its episodes
+  // for the next renderer of this process with that frame size (as a renderer that ends keeps its
+  // own, freed of its scene, when none is kept). A batch that forks its episodes
   // calls it first: each fork then starts with a context and its programs compiled (a renderer
   // that makes its own spends about 0.1 s on it, with Mesa's shader cache). Only with
   // LP_NUM_THREADS=0 in a single-threaded process (a fork of a process with threads may only
   // exec); false when it made nothing or when the process has a thread more after it.
   static bool prepare(const CameraParams& p);
-  // Whether a context that prepare() made waits for a renderer.
+  // Whether a context, prepared or left by a renderer, waits for the next renderer.
   static bool prepared() { return prepared_gl() != nullptr; }
 
   const std::string& gl_info() const { return info_; }  // vendor, renderer, version

@@ -40,6 +40,15 @@ GlDraw build_mesh(const Mesh& m, float id) {
   return upload(v, m.indices);
 }
 
+void release(SceneGeometry& scene) {
+  for (GlDraw* d : {&scene.terrain, &scene.rocks, &scene.rover}) {
+    glDeleteVertexArrays(1, &d->vao);
+    glDeleteBuffers(1, &d->vbo);
+    glDeleteBuffers(1, &d->ibo);
+  }
+  scene = {};
+}
+
 void draw_range(const Range& r) {
   if (r.count)
     glDrawElements(GL_TRIANGLES, r.count, GL_UNSIGNED_INT,

@@ -66,6 +66,9 @@ void push_vertex(std::vector<float>& v, const Eigen::Vector3f& p, const Eigen::V
 // A mesh as one draw, every vertex with id `id` (normals default to +z where the mesh has none).
 GlDraw build_mesh(const Mesh& m, float id);
 
+// Deletes the scene's buffers and vertex arrays from the current context and empties it.
+void release(SceneGeometry& scene);
+
 // Draws one index run of the bound vertex array.
 void draw_range(const Range& r);
 

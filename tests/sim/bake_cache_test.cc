@@ -133,15 +133,15 @@ TEST(BakeCache, TheFolderKeepsTheNewestEntries) {
   EXPECT_TRUE(render::load_baked_light(cache.dir, 5));
 }
 
-// A batch prepares a context before it forks its episodes; a renderer that takes it draws what a
-// renderer with a context of its own draws, and the process keeps one thread (or it could not
-// fork episodes without exec).
 int thread_count() {
   int n = 0;
   for ([[maybe_unused]] const auto& t : fs::directory_iterator("/proc/self/task")) ++n;
   return n;
 }
 
+// A batch prepares a context before it forks its episodes; a renderer that takes it draws what a
+// renderer with a context of its own draws, and the process keeps one thread (or it could not
+// fork episodes without exec). A renderer that ends leaves its context to the next.
 TEST(PreparedContext, DrawsWhatAFreshContextDrawsAndStartsNoThread) {
   if (thread_count() > 1) GTEST_SKIP() << "needs a process of its own (CTest runs it so)";
   setenv("LP_NUM_THREADS", "0", 1);
@@ -150,13 +150,25 @@ TEST(PreparedContext, DrawsWhatAFreshContextDrawsAndStartsNoThread) {
   EXPECT_TRUE(Renderer::prepared());
   EXPECT_EQ(thread_count(), 1);
   const World w(s);
-  const cv::Mat from_prepared = frame(s, w);
-  EXPECT_FALSE(Renderer::prepared());  // taken
-  const cv::Mat from_fresh = frame(s, w);
-  EXPECT_EQ(cv::norm(from_prepared, from_fresh, cv::NORM_INF), 0.0);
-  // the fresh context started Mesa's shader-cache thread: no context is prepared any more
+  const Eigen::Isometry3d X_WC = w.rover().X_WB * camera_in_body(s.camera);
+  CameraImage prepared, fresh;
+  {
+    Renderer a(s.camera, w, 1);
+    EXPECT_FALSE(Renderer::prepared());  // taken
+    Renderer b(s.camera, w, 1);          // a context of its own
+    a.render(X_WC, w.rover().X_WB, prepared);
+    b.render(X_WC, w.rover().X_WB, fresh);
+  }
+  EXPECT_EQ(cv::norm(prepared.rgb, fresh.rgb, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(prepared.depth_m, fresh.depth_m, cv::NORM_INF), 0.0);
+  EXPECT_TRUE(Renderer::prepared());  // left by the first renderer that ended
+  // and a renderer on a context left by another draws the same again
+  CameraImage again;
+  Renderer(s.camera, w, 1).render(X_WC, w.rover().X_WB, again);
+  EXPECT_EQ(cv::norm(prepared.rgb, again.rgb, cv::NORM_INF), 0.0);
+  // the fresh context started Mesa's shader-cache thread: prepare refuses from now on
+  EXPECT_GT(thread_count(), 1);
   EXPECT_FALSE(Renderer::prepare(s.camera));
-  EXPECT_FALSE(Renderer::prepared());
 }
 
 }  // namespace
