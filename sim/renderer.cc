@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <opencv2/imgproc.hpp>
 
+#include "sim/process.h"
 #include "sim/render/context.h"
 #include "sim/render/geometry.h"
 #include "sim/render/passes.h"
@@ -39,15 +40,6 @@ struct Renderer::Gl {
 
 namespace {
 
-int thread_count() {
-  std::error_code ec;
-  int n = 0;
-  for (auto it = std::filesystem::directory_iterator("/proc/self/task", ec);
-       !ec && it != std::filesystem::directory_iterator(); it.increment(ec))
-    ++n;
-  return ec ? -1 : n;
-}
-
 // A small scene that draws with every program and state a renderer uses: relief, a rock in the
 // sun with one in its shadow, the rover; light and shadow maps of 64 texels (the programs'
 // variants do not depend on a texture's size).
@@ -75,7 +67,7 @@ std::unique_ptr<Renderer::Gl>& Renderer::prepared_gl() {
 
 bool Renderer::prepare(const CameraParams& p) {
   const char* threads = std::getenv("LP_NUM_THREADS");
-  if (!threads || std::string(threads) != "0" || thread_count() != 1) return false;
+  if (!threads || std::string(threads) != "0" || !single_threaded_process()) return false;
   // Mesa's shader cache runs a thread of its own: off while this context is made (the programs
   // compiled here are kept in it, so there is nothing to load from the cache afterwards)
   const bool set_cache = setenv("MESA_SHADER_CACHE_DISABLE", "true", 0) == 0 &&
@@ -95,7 +87,7 @@ bool Renderer::prepare(const CameraParams& p) {
   }
   if (set_cache) unsetenv("MESA_SHADER_CACHE_DISABLE");
   cv::setNumThreads(cv_threads);
-  return prepared() && thread_count() == 1;
+  return prepared() && single_threaded_process();
 }
 
 std::unique_ptr<Renderer::Gl> Renderer::make_gl(int width, int height) {

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <thread>
 
+#include "sim/process.h"
 #include "sim/renderer.h"
 #include "sim/world.h"
 #include "tools/input_error.h"
@@ -57,7 +58,7 @@ void prepare_episodes(const std::vector<sim::Scenario>& scenarios,
   } catch (const std::exception&) {  // no OSMesa: each episode says so
     return;
   }
-  if (!prepared && !single_threaded_process())
+  if (!prepared && !sim::single_threaded_process())
     std::fprintf(stderr,
                  "roverloop: the GL context made before forking left a thread running: each "
                  "episode is exec'd instead (slower by about 0.2 s)\n");

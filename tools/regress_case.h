@@ -19,6 +19,7 @@ struct RateTest {
 
 struct Case {
   std::string file, name;
+  sim::Scenario scenario;  // as loaded, with the run's --set
   sim::ExpectParams expect;
   std::vector<int> seeds;                // empty: one episode at the scenario's seed
   std::vector<nlohmann::json> episodes;  // per seed: seed, outcome, cause, metrics (, score)

@@ -159,6 +159,7 @@ std::vector<Case> load_cases(const RegressOptions& o) {
     if (s.expect.outcome.empty() && s.expect.seeds.empty()) continue;
     Case c;
     c.file = f.string();
+    c.scenario = s;
     c.name = s.name.empty() ? f.stem().string() : s.name;
     c.expect = s.expect;
     // a baseline may hold more seeds than the gate runs: a sharper rate to compare against
@@ -176,8 +177,8 @@ std::vector<Case> load_cases(const RegressOptions& o) {
 void run_cases(const RegressOptions& o, std::vector<Case>& cases) {
   const std::vector<std::string> launcher = parse_launcher(o.launcher);
   const int jobs = episode_parallelism(o.jobs);
-  std::vector<sim::Scenario> scenarios;  // loaded before: load_cases
-  for (const Case& c : cases) scenarios.push_back(load_scenario(c.file, o.set, true));
+  std::vector<sim::Scenario> scenarios;
+  for (const Case& c : cases) scenarios.push_back(c.scenario);
   prepare_episodes(scenarios, launcher);
   std::vector<Job> list;
   std::vector<EpisodeSpec> specs;

@@ -16,20 +16,11 @@
 #include <stdexcept>
 #include <thread>
 
+#include "sim/process.h"
+
 namespace roverloop {
 
 std::string self_path() { return std::filesystem::read_symlink("/proc/self/exe").string(); }
-
-// A fork of a process with other threads holds only the forking one, and any lock another held
-// stays locked: only then does a child have to exec.
-bool single_threaded_process() {
-  std::error_code ec;
-  int n = 0;
-  for (auto it = std::filesystem::directory_iterator("/proc/self/task", ec);
-       !ec && it != std::filesystem::directory_iterator(); it.increment(ec))
-    ++n;
-  return !ec && n == 1;
-}
 
 namespace {
 
@@ -42,7 +33,7 @@ pid_t start(const Job& j) {
   for (const std::string& a : j.argv) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   const pid_t parent = getpid();
-  const bool in_process = j.in_process && single_threaded_process();
+  const bool in_process = j.in_process && sim::single_threaded_process();
   // what this process buffered would otherwise be written again by the child
   std::fflush(nullptr);
   std::cout.flush();

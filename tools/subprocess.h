@@ -36,9 +36,6 @@ struct Job {
 void run_jobs(const std::vector<Job>& jobs, int parallel,
               const std::function<void(size_t, const ProcessResult&)>& done);
 
-// Whether this process has one thread (/proc/self/task): only then may a fork run more than exec.
-bool single_threaded_process();
-
 // This executable's path (for re-running roverloop as a child).
 std::string self_path();
 

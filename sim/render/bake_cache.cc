@@ -9,6 +9,7 @@
 #include <iterator>
 #include <system_error>
 
+#include "sim/random.h"
 #include "sim/render/shader_sources.h"
 
 namespace roverloop::sim::render {
@@ -16,8 +17,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A 64-bit hash over byte runs, eight bytes at a time (multiply-rotate rounds, a splitmix
-// finish): a cache key, not a cryptographic one.
+// A 64-bit hash over byte runs, eight bytes at a time, each folded in with splitmix64's mix: a
+// cache key, not a cryptographic one.
 class Hash {
  public:
   void bytes(const void* data, size_t n) {
@@ -26,11 +27,11 @@ class Hash {
     for (; i + 8 <= n; i += 8) {
       uint64_t w;
       std::memcpy(&w, b + i, 8);
-      mix(w);
+      h_ = mix64(h_ ^ w) + 0x9e3779b97f4a7c15ull;
     }
     uint64_t tail = 0;
     if (n > i) std::memcpy(&tail, b + i, n - i);
-    mix(tail ^ (static_cast<uint64_t>(n) << 56));
+    h_ = mix64(h_ ^ tail ^ (static_cast<uint64_t>(n) << 56)) + 0x9e3779b97f4a7c15ull;
   }
   template <class T>
   void value(const T& v) {
@@ -45,21 +46,10 @@ class Hash {
     value(s.size());
     bytes(s.data(), s.size());
   }
-  uint64_t digest() const {
-    uint64_t z = h_ + 0x9e3779b97f4a7c15ull;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
+  uint64_t digest() const { return splitmix64(h_); }
 
  private:
-  void mix(uint64_t w) {
-    w *= 0x87c37b91114253d5ull;
-    w = (w << 31) | (w >> 33);
-    h_ ^= w * 0x4cf5ad432745937full;
-    h_ = ((h_ << 27) | (h_ >> 37)) * 5 + 0x52dce729;
-  }
-  uint64_t h_ = 0x6a09e667f3bcc909ull;
+  uint64_t h_ = 0;
 };
 
 constexpr char kMagic[] = "roverloop baked light 1\n";  // the file format's version
@@ -95,8 +85,7 @@ uint64_t bake_key(const CameraParams& p, const Terrain& terrain, const SceneGeom
   h.value(p.shadow_map_px);
   h.value(p.light_map_px);
   h.value(terrain.half_size());
-  h.vec(terrain.heights());
-  h.vec(scene.terrain.vertices);
+  h.vec(scene.terrain.vertices);  // the heights at full detail, and their normals
   h.vec(scene.rocks.vertices);
   h.value(scene.terrain.count);
   h.value(scene.rocks.count);

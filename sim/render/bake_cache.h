@@ -2,9 +2,9 @@
 // the terrain's light map and its mip levels, the rocks' shadow factors) is a third of an
 // episode's set-up, and a sweep over navigator parameters renders each world once per
 // configuration. An entry is keyed by a hash of everything the bake reads (the shaders, the GL
-// implementation, the sun, the map sizes, the terrain's heights and vertices, the rocks' vertices,
-// the tiles' draw ranges), so a renderer that loads one gets the light it would have baked, bit
-// for bit.
+// implementation, the sun, the map sizes, the terrain's vertices (its heights at full detail), the
+// rocks' vertices, the tiles' draw ranges), so a renderer that loads one gets the light it would
+// have baked, bit for bit.
 #pragma once
 
 #include <Eigen/Core>
