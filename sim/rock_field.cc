@@ -153,7 +153,8 @@ std::vector<Rock> generate_rocks(const RockParams& p, const Terrain& terrain,
   std::vector<Mesh> library;
   if (!p.mesh_library.empty()) {
     namespace fs = std::filesystem;
-    if (!fs::is_directory(p.mesh_library))
+    std::error_code ec;
+    if (!fs::is_directory(p.mesh_library, ec))
       throw std::runtime_error("world.rocks.mesh_library: " + p.mesh_library + " is not a folder");
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(p.mesh_library))

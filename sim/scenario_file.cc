@@ -217,10 +217,22 @@ YAML::Node without_marks(const YAML::Node& n) {
 
 namespace {
 
+// What the file system says of `path`, without throwing: a name too long or a folder that
+// cannot be searched is the scenario's error, with the system's reason, not the loader's.
+std::filesystem::file_status status_of(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (ec && st.type() != std::filesystem::file_type::not_found)
+    throw ScenarioError(what + ": cannot look at " + path + " (" + ec.message() +
+                        "); give a readable file");
+  return st;
+}
+
 YAML::Node read_yaml_file(const std::string& path) {
-  if (!std::filesystem::exists(path))
+  const std::filesystem::file_status st = status_of(path, path);
+  if (!std::filesystem::exists(st))
     throw ScenarioError(path + ": no such scenario file (scenarios live in scenarios/*.yaml)");
-  if (std::filesystem::is_directory(path))
+  if (std::filesystem::is_directory(st))
     throw ScenarioError(path + ": is a folder; give a scenario file in it (e.g. " + path +
                         "/default.yaml)");
   std::ifstream in(path, std::ios::binary);
@@ -233,7 +245,9 @@ YAML::Node read_yaml_file(const std::string& path) {
 // The base chain of `path`, the deepest base first, each tree without its `base:` key.
 void collect_layers(const std::string& path, std::vector<ScenarioLayer>& layers,
                     std::vector<std::string>& chain) {
-  const std::string canonical = std::filesystem::weakly_canonical(path).string();
+  std::error_code ec;
+  std::string canonical = std::filesystem::weakly_canonical(path, ec).string();
+  if (ec) canonical = path;  // the read below says what is wrong with it
   for (const std::string& c : chain)
     if (c == canonical)
       throw ScenarioError(path + ": is its own base (through " + chain.back() +
@@ -248,7 +262,7 @@ void collect_layers(const std::string& path, std::vector<ScenarioLayer>& layers,
                           ": base must be one file name, relative to this file's folder");
     std::filesystem::path base = b.Scalar();
     if (base.is_relative()) base = std::filesystem::path(path).parent_path() / base;
-    if (!std::filesystem::is_regular_file(base))
+    if (!std::filesystem::is_regular_file(status_of(base.string(), where(path, b))))
       throw ScenarioError(where(path, b) + ": base " + b.Scalar() + ": no such file (" +
                           base.string() + "; a base is relative to this file's folder)");
     chain.push_back(canonical);

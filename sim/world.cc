@@ -56,9 +56,10 @@ void check(const WorldScenario& s) {
 
 std::string resolve_asset(const std::string& path) {
   namespace fs = std::filesystem;
-  if (fs::exists(path)) return path;
+  std::error_code ec;  // a name the system refuses is a missing file to the reader that follows
+  if (fs::exists(path, ec)) return path;
   const fs::path in_tree = fs::path(ROVERLOOP_SOURCE_DIR) / path;
-  if (fs::path(path).is_relative() && fs::exists(in_tree)) return in_tree.string();
+  if (fs::path(path).is_relative() && fs::exists(in_tree, ec)) return in_tree.string();
   return path;
 }
 

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <string>
 
 #include "tools/commands.h"
@@ -35,6 +36,10 @@ int roverloop_main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : roverloop::kBadInputStatus;
   } catch (const roverloop::InputError& e) {
     std::fprintf(stderr, "roverloop: error: %s\n", e.what());
+    return roverloop::kBadInputStatus;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // a path given on the command line that the system refuses (too long, not searchable)
+    std::fprintf(stderr, "roverloop: error: %s; check the path\n", e.what());
     return roverloop::kBadInputStatus;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "roverloop: internal error: %s\n", e.what());

@@ -85,6 +85,12 @@ TEST(ScenarioFile, AFileLaysItselfOverItsBaseLikeOverrides) {
   write("loop_a.yaml", "base: loop_b.yaml\n");
   const std::string loop = write("loop_b.yaml", "base: loop_a.yaml\n");
   EXPECT_NE(layered_error(loop).find("is its own base"), std::string::npos) << layered_error(loop);
+  // a name the system refuses (longer than NAME_MAX) is the scenario's error, not a crash
+  const std::string too_long = write("too_long.yaml", "base: " + std::string(300, 'a') + "\n");
+  EXPECT_NE(layered_error(too_long).find(too_long + ":1: cannot look at "), std::string::npos)
+      << layered_error(too_long);
+  EXPECT_NE(layered_error(too_long).find("File name too long"), std::string::npos);
+  EXPECT_NE(layered_error(std::string(300, 'b')).find("cannot look at bbb"), std::string::npos);
   const std::string list = write("list.yaml", "base: [a.yaml, b.yaml]\n");
   EXPECT_NE(layered_error(list).find("base must be one file name"), std::string::npos);
 }
