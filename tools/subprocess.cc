@@ -1,13 +1,17 @@
 #include "tools/subprocess.h"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -73,6 +77,28 @@ pid_t start(const Job& j) {
   return pid;
 }
 
+// A file descriptor that becomes readable when the process ends, or -1 where the kernel has
+// none (before Linux 5.3). Called directly: Debian 12's <sys/pidfd.h> declares it without C
+// linkage for C++.
+int pidfd_of(pid_t pid) { return static_cast<int>(syscall(SYS_pidfd_open, pid, 0)); }
+
+// Waits until one of the running children may have ended or `seconds` passed: on the
+// children's pidfds where the kernel has them, so that an ended episode is collected at once;
+// else by sleeping a poll interval.
+void wait_for_children(const std::vector<int>& pidfds, double seconds) {
+  constexpr double kPollIntervalS = 0.01;
+  const bool all =
+      !pidfds.empty() && std::none_of(pidfds.begin(), pidfds.end(), [](int fd) { return fd < 0; });
+  if (!all) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(std::min(seconds, kPollIntervalS)));
+    return;
+  }
+  std::vector<pollfd> fds;
+  for (const int fd : pidfds) fds.push_back({fd, POLLIN, 0});
+  const int ms = static_cast<int>(std::clamp(std::ceil(seconds * 1000.0), 1.0, 1000.0));
+  poll(fds.data(), fds.size(), ms);
+}
+
 }  // namespace
 
 void set_self_main(MainFunction m) { g_self_main = m; }
@@ -83,13 +109,15 @@ void run_jobs(const std::vector<Job>& jobs, int parallel,
   struct Running {
     size_t index;
     Clock::time_point started;
+    int pidfd;
   };
   std::map<pid_t, Running> running;
   size_t next = 0;
   parallel = std::max(1, parallel);
   while (next < jobs.size() || !running.empty()) {
     while (next < jobs.size() && static_cast<int>(running.size()) < parallel) {
-      running[start(jobs[next])] = {next, Clock::now()};
+      const pid_t pid = start(jobs[next]);
+      running[pid] = {next, Clock::now(), pidfd_of(pid)};
       ++next;
     }
     int status = 0;
@@ -97,6 +125,7 @@ void run_jobs(const std::vector<Job>& jobs, int parallel,
     if (pid > 0 && running.count(pid)) {
       const Running r = running[pid];
       running.erase(pid);
+      if (r.pidfd >= 0) close(r.pidfd);
       ProcessResult res;
       res.wall_s = std::chrono::duration<double>(Clock::now() - r.started).count();
       if (WIFEXITED(status)) res.exit_code = WEXITSTATUS(status);
@@ -106,13 +135,20 @@ void run_jobs(const std::vector<Job>& jobs, int parallel,
       done(r.index, res);
       continue;
     }
-    // time limits: kill the child's whole process group
+    // time limits: kill the child's whole process group; wait no longer than the nearest one
+    double until_limit = 1.0;
+    std::vector<int> pidfds;
     for (const auto& [p, r] : running) {
+      pidfds.push_back(r.pidfd);
       const double limit = jobs[r.index].timeout_s;
-      if (limit > 0 && std::chrono::duration<double>(Clock::now() - r.started).count() > limit)
+      if (limit <= 0) continue;
+      const double left = limit - std::chrono::duration<double>(Clock::now() - r.started).count();
+      if (left < 0)
         kill(-p, SIGKILL);
+      else
+        until_limit = std::min(until_limit, left);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    wait_for_children(pidfds, until_limit);
   }
 }
 
