@@ -86,7 +86,7 @@ int pidfd_of(pid_t pid) { return static_cast<int>(syscall(SYS_pidfd_open, pid, 0
 // children's pidfds where the kernel has them, so that an ended episode is collected at once;
 // else by sleeping a poll interval.
 void wait_for_children(const std::vector<int>& pidfds, double seconds) {
-  constexpr double kPollIntervalS = 0.01;
+  constexpr double kPollIntervalS = 0.01;  // without pidfds: how late an ended child is seen
   const bool all =
       !pidfds.empty() && std::none_of(pidfds.begin(), pidfds.end(), [](int fd) { return fd < 0; });
   if (!all) {
@@ -95,7 +95,7 @@ void wait_for_children(const std::vector<int>& pidfds, double seconds) {
   }
   std::vector<pollfd> fds;
   for (const int fd : pidfds) fds.push_back({fd, POLLIN, 0});
-  const int ms = static_cast<int>(std::clamp(std::ceil(seconds * 1000.0), 1.0, 1000.0));
+  const int ms = static_cast<int>(std::max(1.0, std::ceil(seconds * 1000.0)));
   poll(fds.data(), fds.size(), ms);
 }
 
@@ -136,7 +136,8 @@ void run_jobs(const std::vector<Job>& jobs, int parallel,
       continue;
     }
     // time limits: kill the child's whole process group; wait no longer than the nearest one
-    double until_limit = 1.0;
+    constexpr double kMaxWaitS = 1.0;  // and no longer than this, limits or not
+    double until_limit = kMaxWaitS;
     std::vector<int> pidfds;
     for (const auto& [p, r] : running) {
       pidfds.push_back(r.pidfd);
