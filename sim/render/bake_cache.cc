@@ -17,8 +17,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A 64-bit hash over byte runs, eight bytes at a time, each folded in with splitmix64's mix: a
-// cache key, not a cryptographic one.
+// A 64-bit hash over byte runs, eight bytes at a time, each folded into the state by splitmix64:
+// a cache key, not a cryptographic one.
 class Hash {
  public:
   void bytes(const void* data, size_t n) {
@@ -27,11 +27,11 @@ class Hash {
     for (; i + 8 <= n; i += 8) {
       uint64_t w;
       std::memcpy(&w, b + i, 8);
-      h_ = mix64(h_ ^ w) + 0x9e3779b97f4a7c15ull;
+      h_ = splitmix64(h_ ^ w);
     }
     uint64_t tail = 0;
     if (n > i) std::memcpy(&tail, b + i, n - i);
-    h_ = mix64(h_ ^ tail ^ (static_cast<uint64_t>(n) << 56)) + 0x9e3779b97f4a7c15ull;
+    h_ = splitmix64(h_ ^ tail ^ (static_cast<uint64_t>(n) << 56));
   }
   template <class T>
   void value(const T& v) {
@@ -46,7 +46,7 @@ class Hash {
     value(s.size());
     bytes(s.data(), s.size());
   }
-  uint64_t digest() const { return splitmix64(h_); }
+  uint64_t digest() const { return h_; }
 
  private:
   uint64_t h_ = 0;
