@@ -10,7 +10,7 @@ cd "$(dirname "$0")"
 packages=(
   build-essential cmake ninja-build ccache pkg-config git clang
   libopencv-dev libeigen3-dev libbullet-dev libosmesa6-dev libassimp-dev
-  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libpng-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg python3 python3-dev pybind11-dev python3-numpy python3-matplotlib python3-opencv python3-pytest
   munge slurmctld slurmd slurm-client
   chromium

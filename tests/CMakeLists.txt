@@ -36,12 +36,14 @@ roverloop_test(renderer_test SOURCES sim/renderer_test.cc sim/camera_band_limit_
                sim/bake_cache_test.cc
                sim/scorecard_test.cc LIBS roverloop::sim)
 roverloop_test(episode_test SOURCES sim/episode_test.cc LIBS roverloop::sim LABEL scenario)
-roverloop_test(replay_cli_test SOURCES tools/replay_cli_test.cc LIBS roverloop::io LABEL cli)
+roverloop_test(replay_cli_test SOURCES tools/replay_cli_test.cc
+               LIBS roverloop::io opencv_imgcodecs LABEL cli)
 roverloop_test(world_cli_test SOURCES tools/world_cli_test.cc LIBS roverloop::sim LABEL cli)
-roverloop_test(run_cli_test SOURCES tools/run_cli_test.cc LIBS roverloop::io LABEL cli)
+roverloop_test(run_cli_test SOURCES tools/run_cli_test.cc
+               LIBS roverloop::io opencv_imgcodecs opencv_videoio LABEL cli)
 add_dependencies(run_cli_test roverloop)
 roverloop_test(record_cli_test SOURCES tools/record_cli_test.cc
-               LIBS roverloop::io opencv_video Eigen3::Eigen LABEL cli)
+               LIBS roverloop::io opencv_video opencv_imgcodecs Eigen3::Eigen LABEL cli)
 add_dependencies(record_cli_test roverloop)
 roverloop_test(sweep_test SOURCES tools/sweep_test.cc ${PROJECT_SOURCE_DIR}/tools/sweep.cc
                ${PROJECT_SOURCE_DIR}/tools/stats.cc
@@ -54,12 +56,15 @@ roverloop_test(sweep_records_test SOURCES tools/sweep_records_test.cc
 add_dependencies(sweep_test roverloop)
 add_dependencies(replay_cli_test roverloop)
 roverloop_test(output_file_test SOURCES tools/output_file_test.cc LIBS roverloop::io)
+roverloop_test(png_encoder_test SOURCES tools/png_encoder_test.cc LIBS roverloop::io opencv_imgcodecs)
 roverloop_test(sequence_writer_test SOURCES tools/sequence_writer_test.cc
-               ${PROJECT_SOURCE_DIR}/tools/sequence_writer.cc LIBS roverloop::io roverloop::sim)
-roverloop_test(bad_input_cli_test SOURCES tools/bad_input_cli_test.cc LIBS roverloop::io LABEL cli)
+               ${PROJECT_SOURCE_DIR}/tools/sequence_writer.cc LIBS roverloop::io roverloop::sim
+               opencv_imgcodecs)
+roverloop_test(bad_input_cli_test SOURCES tools/bad_input_cli_test.cc
+               LIBS roverloop::io opencv_imgcodecs LABEL cli)
 add_dependencies(bad_input_cli_test roverloop)
 roverloop_test(output_status_cli_test SOURCES tools/output_status_cli_test.cc
-               LIBS roverloop::io opencv_videoio LABEL cli)
+               LIBS roverloop::io opencv_imgcodecs opencv_videoio LABEL cli)
 add_dependencies(output_status_cli_test roverloop)
 
 # the regression suite: every scenario with an expect: outcome, in parallel child processes

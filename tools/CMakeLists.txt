@@ -1,15 +1,28 @@
-# Frame sources and output writers shared by the subcommands (OpenCV I/O, JSON).
+# OpenCV's image decoders and video I/O, loaded by roverloop_io at their first use (media.h):
+# linked, their ~210 shared libraries would cost every process ~0.2 s at its start.
+add_library(roverloop_media MODULE media_module.cc)
+target_include_directories(roverloop_media PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(roverloop_media PRIVATE opencv_core opencv_imgcodecs opencv_videoio)
+set_target_properties(roverloop_media PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+roverloop_options(roverloop_media)
+
+# Frame sources and output writers shared by the subcommands (PNG, JSON, the media module).
 add_library(roverloop_io STATIC
   frame_source.cc
+  media.cc
   output_file.cc
+  png_encoder.cc
   run_status.cc
   perception_log.cc
   synthetic.cc
   video_writer.cc)
 add_library(roverloop::io ALIAS roverloop_io)
 target_include_directories(roverloop_io PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(roverloop_io PUBLIC roverloop::nav opencv_imgcodecs opencv_videoio
-                                          nlohmann_json::nlohmann_json)
+target_link_libraries(roverloop_io PUBLIC roverloop::nav PNG::PNG nlohmann_json::nlohmann_json
+                                   PRIVATE ${CMAKE_DL_LIBS})
+target_compile_definitions(roverloop_io PRIVATE
+                           ROVERLOOP_MEDIA_MODULE="$<TARGET_FILE:roverloop_media>")
+add_dependencies(roverloop_io roverloop_media)  # whatever links the library can load it
 roverloop_options(roverloop_io)
 
 # An episode's files and the scenario loader as the commands and the Python module share them.

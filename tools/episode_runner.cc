@@ -11,6 +11,7 @@
 #include "sim/renderer.h"
 #include "sim/world.h"
 #include "tools/input_error.h"
+#include "tools/media.h"
 
 namespace roverloop {
 namespace fs = std::filesystem;
@@ -54,8 +55,9 @@ void prepare_episodes(const std::vector<sim::Scenario>& scenarios,
   if (scenarios.empty() || !launcher.empty() || !self_main()) return;
   bool prepared = false;
   try {
+    media::preload();  // an episode that writes a video finds its encoders loaded
     prepared = sim::Renderer::prepare(scenarios.front().camera);
-  } catch (const std::exception&) {  // no OSMesa: each episode says so
+  } catch (const std::exception&) {  // no OSMesa or no module: each episode says so
     return;
   }
   if (!prepared && !sim::single_threaded_process())

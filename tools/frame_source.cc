@@ -4,9 +4,10 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // IMREAD_COLOR (the decoders are in the media module)
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
+
+#include "tools/media.h"
 
 namespace roverloop {
 namespace fs = std::filesystem;
@@ -89,7 +90,7 @@ class ImageListSource : public FrameSource {
     if (!problem.empty())
       throw InputError(files_[i].string() + ": cannot read this image (" + problem +
                        "); give PNG, JPEG, BMP, TIFF or PGM files");
-    cv::Mat img = cv::imread(files_[i].string(), cv::IMREAD_COLOR);
+    cv::Mat img = media::api().read(files_[i].string(), cv::IMREAD_COLOR);
     if (img.empty())
       throw InputError(files_[i].string() +
                        ": cannot read this image (missing, unreadable or not an image format "
@@ -105,14 +106,14 @@ class ImageListSource : public FrameSource {
 
 class VideoSource : public FrameSource {
  public:
-  VideoSource(const fs::path& file, double fps) : file_(file) {
-    if (!cap_.open(file.string(), cv::CAP_FFMPEG) || !cap_.isOpened())
+  VideoSource(const fs::path& file, double fps) : file_(file), cap_(media::api().video_decoder()) {
+    if (!cap_->open(file.string()))
       throw InputError(file.string() +
                        ": cannot open this video (unknown container or codec); convert it, "
                        "e.g. `ffmpeg -i IN -c:v libx264 OUT.mp4`, or pass a folder of images");
-    const double reported = cap_.get(cv::CAP_PROP_FPS);
+    const double reported = cap_->fps();
     fps_ = reported > 0 && reported < 1000 ? reported : fps;  // a video's own timing wins
-    if (!cap_.read(first_) || first_.empty())
+    if (!cap_->read(first_) || first_.empty())
       throw InputError(file.string() + ": the video has no readable frame");
     size_ = first_.size();
   }
@@ -121,7 +122,7 @@ class VideoSource : public FrameSource {
     if (!first_.empty()) {
       img = first_;
       first_.release();
-    } else if (!cap_.read(img) || img.empty()) {
+    } else if (!cap_->read(img) || img.empty()) {
       return false;
     }
     to_gray(img, out);
@@ -138,7 +139,7 @@ class VideoSource : public FrameSource {
 
  private:
   fs::path file_;
-  cv::VideoCapture cap_;
+  std::unique_ptr<media::VideoDecoder> cap_;
   cv::Mat first_;
   double fps_ = 0;
   cv::Size size_;

@@ -8,9 +8,9 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 
 #include "tools/input_error.h"
+#include "tools/media.h"
 
 namespace roverloop {
 namespace fs = std::filesystem;
@@ -124,17 +124,18 @@ void write_file(const std::string& path, std::string_view data, Sync sync) {
   f.commit();
 }
 
-void write_image(const std::string& path, const cv::Mat& image, const std::vector<int>& params,
-                 Sync sync) {
+void write_image(const std::string& path, const cv::Mat& image, int png_level, Sync sync) {
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return std::tolower(c); });
   std::vector<uchar> bytes;
-  bool ok = false;
-  try {
-    ok = !ext.empty() && cv::imencode(ext, image, bytes, params);
-  } catch (const cv::Exception&) {
-    ok = false;
+  bool ok = ext == ".png" && encode_png(image, png_level, bytes);
+  if (!ok && !ext.empty()) {
+    try {
+      ok = media::api().encode(ext, image, bytes, {});
+    } catch (const cv::Exception&) {
+      ok = false;
+    }
   }
   if (!ok)
     throw InputError(path + ": no image writer for '" + (ext.empty() ? "(no extension)" : ext) +

@@ -17,6 +17,8 @@
 #include <string_view>
 #include <vector>
 
+#include "tools/png_encoder.h"
+
 namespace roverloop {
 
 enum class Sync {
@@ -68,10 +70,12 @@ class OutputFile {
 // The whole file at once.
 void write_file(const std::string& path, std::string_view data, Sync sync = Sync::kDurable);
 
-// Encodes `image` in the format named by the path's extension (OpenCV's encoders, `params` as
-// for cv::imwrite) and writes it with write_file. An extension no encoder knows is an
-// InputError naming the file and the formats that work.
-void write_image(const std::string& path, const cv::Mat& image, const std::vector<int>& params = {},
+// Encodes `image` in the format named by the path's extension and writes it with write_file.
+// A PNG (8 or 16 bits, 1, 3 or 4 channels) is encoded at zlib level `png_level` (kPngFast or
+// 0-9, tools/png_encoder.h) without OpenCV's codecs; any other format, or another image type,
+// goes to OpenCV's encoders with their defaults, in the media module. An extension no encoder
+// knows is an InputError naming the file and the formats that work.
+void write_image(const std::string& path, const cv::Mat& image, int png_level = kPngFast,
                  Sync sync = Sync::kRename);
 
 }  // namespace roverloop

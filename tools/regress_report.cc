@@ -1,13 +1,14 @@
 #include "tools/regress_report.h"
 
 #include <cstdio>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // IMREAD_COLOR (the decoders are in the media module)
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "tools/input_error.h"
+#include "tools/media.h"
 #include "tools/output_file.h"
 #include "tools/stats.h"
 
@@ -62,12 +63,12 @@ std::string base64(const std::vector<unsigned char>& in) {
 
 // A map, shrunk to `width` px, as a data URI (empty when there is none).
 std::string thumbnail(const fs::path& png, int width) {
-  const cv::Mat m = cv::imread(png.string(), cv::IMREAD_COLOR);
+  const cv::Mat m = media::api().read(png.string(), cv::IMREAD_COLOR);
   if (m.empty()) return "";
   cv::Mat t;
   cv::resize(m, t, {width, std::max(1, m.rows * width / m.cols)}, 0, 0, cv::INTER_AREA);
   std::vector<unsigned char> buf;
-  cv::imencode(".png", t, buf);
+  encode_png(t, kPngFast, buf);
   return "data:image/png;base64," + base64(buf);
 }
 

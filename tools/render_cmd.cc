@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/core/persistence.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "sim/renderer.h"

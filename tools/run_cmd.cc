@@ -9,7 +9,6 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
@@ -129,7 +128,8 @@ class EpisodeFiles {
       const Eigen::Isometry3d last =
           Eigen::Translation3d(r.x_m, r.y_m, r.z_m) *
           Eigen::AngleAxisd(r.yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ());
-      write_image((dir / "map.png").string(), big_map_->draw(path_, last), {}, Sync::kDurable);
+      write_image((dir / "map.png").string(), big_map_->draw(path_, last), kPngFast,
+                  Sync::kDurable);
     }
   }
 

@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <map>
 #include <opencv2/core/persistence.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -56,7 +55,7 @@ void write_npy(const std::string& path, const cv::Mat& f32) {
 }
 
 void imwrite_or_throw(const std::string& path, const cv::Mat& m) {
-  write_image(path, m, {cv::IMWRITE_PNG_COMPRESSION, kPngCompression});
+  write_image(path, m, kPngCompression);
 }
 
 }  // namespace

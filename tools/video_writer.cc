@@ -35,9 +35,10 @@ class FilledHeap {
 
 void VideoWriter::write(const cv::Mat& bgr) {
   const FilledHeap filled;
-  if (!w_.isOpened()) {
+  if (!is_open()) {
+    if (!w_) w_ = media::api().video_encoder();
     struct Try {
-      const char* fourcc;
+      const char fourcc[5];
       const char* name;
       const char* ext;
     };
@@ -47,28 +48,26 @@ void VideoWriter::write(const cv::Mat& bgr) {
       if (std::string(t.ext) == ".avi" && path.size() > 4)
         path = path.substr(0, path.size() - 4) + t.ext;
       const std::string part = partial_name(path);
-      if (w_.open(part, cv::CAP_FFMPEG,
-                  cv::VideoWriter::fourcc(t.fourcc[0], t.fourcc[1], t.fourcc[2], t.fourcc[3]), fps_,
-                  bgr.size(), true)) {
+      if (w_->open(part, t.fourcc, fps_, bgr.size())) {
         codec_ = t.name;
         path_ = path;
         part_ = part;
         break;
       }
     }
-    if (!w_.isOpened()) throw InputError(path_ + ": cannot open a video writer (no codec)");
+    if (!is_open()) throw InputError(path_ + ": cannot open a video writer (no codec)");
   }
-  w_.write(bgr);
+  w_->write(bgr);
   ++frames_;
 }
 
 void VideoWriter::release() {
   const FilledHeap filled;
-  w_.release();
+  w_->release();
 }
 
 void VideoWriter::close() {
-  if (!w_.isOpened()) return;
+  if (!is_open()) return;
   release();
   std::error_code ec;
   std::filesystem::rename(part_, path_, ec);
@@ -76,7 +75,7 @@ void VideoWriter::close() {
 }
 
 VideoWriter::~VideoWriter() {
-  if (!w_.isOpened()) return;
+  if (!is_open()) return;
   release();
   std::remove(part_.c_str());
 }

@@ -4,9 +4,11 @@
 // (an error on the way) is removed, and one cut by a kill is named as partial.
 #pragma once
 
+#include <memory>
 #include <opencv2/core.hpp>
-#include <opencv2/videoio.hpp>
 #include <string>
+
+#include "tools/media.h"
 
 namespace roverloop {
 
@@ -27,11 +29,12 @@ class VideoWriter {
   int frames() const { return frames_; }
 
  private:
+  bool is_open() const { return w_ && w_->is_open(); }
   void release();  // ends the encoder's stream (with the heap fill, as write())
   std::string path_;
   std::string part_;  // the file being written
   double fps_;
-  cv::VideoWriter w_;
+  std::unique_ptr<media::VideoEncoder> w_;  // made by the first write
   std::string codec_;
   int frames_ = 0;
 };

@@ -7,7 +7,6 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "sim/random.h"
@@ -178,7 +177,7 @@ int run_world(const WorldOptions& o) {
   if (!o.map_path.empty()) create_parent(o.map_path);
   if (!o.export_path.empty()) create_parent(o.export_path);
   if (!o.map_path.empty()) {
-    write_image(o.map_path, top_down_map(world, 20.0), {}, Sync::kDurable);
+    write_image(o.map_path, top_down_map(world, 20.0), kPngFast, Sync::kDurable);
     std::printf("wrote %s\n", o.map_path.c_str());
   }
   if (!o.export_path.empty()) {

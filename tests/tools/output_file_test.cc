@@ -118,5 +118,26 @@ TEST(WriteImage, AnExtensionNoEncoderKnowsIsAnInputError) {
   EXPECT_EQ(entries(d), 1u);
 }
 
+bool mapped(const std::string& library) {
+  return slurp("/proc/self/maps").find(library) != std::string::npos;
+}
+
+// In a process of its own (the death test runs the test binary again): whether other tests
+// loaded the media module before does not matter.
+void pngs_need_no_opencv_codecs(const fs::path& d) {
+  const cv::Mat m(8, 8, CV_16UC1, cv::Scalar(1234));
+  write_image((d / "depth.png").string(), m, 3);
+  if (mapped("libopencv_imgcodecs") || mapped("libroverloop_media")) std::exit(1);
+  write_image((d / "depth.tif").string(), m);  // not a PNG: the module's encoders
+  if (!mapped("libroverloop_media") || !mapped("libopencv_imgcodecs")) std::exit(2);
+  std::exit(fs::file_size(d / "depth.tif") > 0 ? 0 : 3);
+}
+
+TEST(WriteImage, APngIsWrittenWithoutLoadingOpenCVsCodecsAndOtherFormatsLoadThem) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const fs::path d = fresh_dir("lazy");
+  EXPECT_EXIT(pngs_need_no_opencv_codecs(d), testing::ExitedWithCode(0), "");
+}
+
 }  // namespace
 }  // namespace roverloop
