@@ -122,6 +122,11 @@ if(SYSTEM_PYTHON3)
   set_tests_properties(docs_reference_current PROPERTIES LABELS cli ENVIRONMENT "${docs_env}")
   set_tests_properties(docs_runnable_blocks PROPERTIES LABELS cli ENVIRONMENT "${docs_env}"
                        TIMEOUT 1800)
+  # examples/attribute_collisions.py on sweep folders the test writes
+  add_test(NAME attribute_collisions
+           COMMAND ${SYSTEM_PYTHON3} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python/test_attribute_collisions.py)
+  set_tests_properties(attribute_collisions PROPERTIES LABELS cli)
 endif()
 if(SYSTEM_PYTHON3 AND TARGET roverloop_python)
   # the Python API (pytest): a Python loop equals `roverloop run`, observations, errors, ground
