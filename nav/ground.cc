@@ -6,12 +6,14 @@
 
 namespace roverloop::nav {
 
+double yaw_rate(const CameraParams& cam, const cv::Vec3d& gyro_radps) {
+  const double tilt = cam.tilt_deg * M_PI / 180.0;
+  return -gyro_radps[1] * std::cos(tilt) - gyro_radps[2] * std::sin(tilt);
+}
+
 double camera_speed(const CameraParams& cam, double forward_mps, const cv::Vec3d* gyro_radps) {
   if (!gyro_radps) return std::abs(forward_mps);
-  // the rover's yaw rate: the gyro about the ground's normal, (0, -cos, -sin) in the camera frame
-  const double tilt = cam.tilt_deg * M_PI / 180.0;
-  const double yaw = -(*gyro_radps)[1] * std::cos(tilt) - (*gyro_radps)[2] * std::sin(tilt);
-  return std::hypot(forward_mps, yaw * cam.lever_m);
+  return std::hypot(forward_mps, yaw_rate(cam, *gyro_radps) * cam.lever_m);
 }
 
 GroundModel::GroundModel(const GroundParams& p, const CameraParams& cam)

@@ -94,6 +94,10 @@ struct FeaturePlace {
   bool obstacle = false;
 };
 
+// The rover's yaw rate (rad/s, counter-clockwise seen from above) from a gyro rate in the camera
+// frame: the rate about the ground's normal, (0, -cos tilt, -sin tilt) in the camera frame.
+double yaw_rate(const CameraParams& cam, const cv::Vec3d& gyro_radps);
+
 // The camera's speed (m/s): the rover's forward speed and, with a gyro rate (rad/s, camera
 // frame), the sideways speed that a turn gives a camera ahead of the turning centre.
 double camera_speed(const CameraParams& cam, double forward_mps, const cv::Vec3d* gyro_radps);

@@ -55,7 +55,13 @@ Navigator::Navigator(const NavParams& params)
       rng_(static_cast<uint64_t>(p_.seed)) {
   // every per-frame buffer at its largest size now, so that a frame allocates nothing
   const size_t n = static_cast<size_t>(p_.corners.max_corners) + 1;
-  for (auto* v : {&features_, &from_, &to_, &back_, &positions_, &d_.corners}) v->reserve(n);
+  for (auto* v : {&features_, &from_, &to_, &back_, &positions_, &d_.corners, &anchors_})
+    v->reserve(n);
+  baseline_flow_.reserve(n);
+  tracks_.reserve(n);
+  next_tracks_.reserve(n);
+  flow_source_.reserve(n);
+  spans_.reserve(n);
   status_.reserve(n);
   back_status_.reserve(n);
   error_.reserve(n);
@@ -99,6 +105,7 @@ const Decision& Navigator::step(const Frame& frame) {
   d.frame = frame_++;
   d.t_s = frame.t_s;
   d.flow.clear();
+  flow_source_.clear();
   d.tracked_from.clear();
   d.flow_ttc.clear();
   d.flow_place.clear();
@@ -111,6 +118,7 @@ const Decision& Navigator::step(const Frame& frame) {
   if (have_prev_ && prev_pyr_.size(0) != size) {  // a new size: start again
     have_prev_ = false;
     features_.clear();
+    tracks_.clear();
   }
   d.dt_s = have_prev_ ? frame.t_s - prev_t_ : 0.0;
 
@@ -127,7 +135,7 @@ const Decision& Navigator::step(const Frame& frame) {
     d.times.track_us = us_since(t0);
     foe_.estimate(d.flow, d.foe);
     d.times.foe_us = us_since(t0);
-    feature_ttc(d.flow, d.foe, d.dt_s, p_.ttc, d.flow_ttc);
+    time_features(frame);
     d.times.ttc_us = us_since(t0);
   }
 
@@ -139,8 +147,7 @@ const Decision& Navigator::step(const Frame& frame) {
 
   // keep the tracked features; top up with new corners when too few remain (given perception
   // brings its own features every frame)
-  features_.clear();
-  for (const FlowVector& f : d.flow) features_.push_back(f.to);
+  keep_tracks(frame.given != nullptr);
   if (!frame.given) redetect(frame.gray);
   d.corners.assign(features_.begin(), features_.end());
   d.times.detect_us = us_since(t0);
@@ -148,6 +155,8 @@ const Decision& Navigator::step(const Frame& frame) {
   std::swap(prev_pyr_, cur_pyr_);
   have_prev_ = true;
   prev_t_ = frame.t_s;
+  std::copy_backward(past_t_.begin(), past_t_.end() - 1, past_t_.end());
+  past_t_[0] = frame.t_s;
   d.times.total_us = std::chrono::duration<double, std::micro>(Clock::now() - start).count();
   return d;
 }
@@ -172,6 +181,7 @@ void Navigator::track(bool track_target) {
   for (size_t i = 0; i < features_.size(); ++i)
     if (status_[i] == TrackStatus::kOk) {
       d.flow.push_back({from_[i], to_[i]});
+      flow_source_.push_back(static_cast<int>(i));
       d.tracked_from.push_back(from_[i]);
     }
   if (track_target) {
@@ -211,8 +221,70 @@ void Navigator::derotate(const Frame& frame, bool track_target) {
     p.x = static_cast<float>(k.fx_px * x.x() / x.z() + k.cx_px);
     p.y = static_cast<float>(k.fy_px * x.y() / x.z() + k.cy_px);
   };
-  for (FlowVector& f : d.flow) rotate(f.from);
+  for (size_t m = 0; m < d.flow.size(); ++m) {
+    rotate(d.flow[m].from);
+    Track& t = tracks_[flow_source_[m]];  // the older positions of the track too
+    for (int j = 1; j < t.n; ++j) rotate(t.past[j]);
+  }
   if (track_target) rotate(d.target.previous);
+}
+
+// Each feature's TTC: frame to frame (the paper's), or from as far back along its track as
+// nav.ttc.baseline_frames allows.
+void Navigator::time_features(const Frame& frame) {
+  Decision& d = d_;
+  if (p_.ttc.baseline_frames <= 1) {
+    feature_ttc(d.flow, d.foe, d.dt_s, p_.ttc, d.flow_ttc);
+    return;
+  }
+  if (frame.gyro_radps) {
+    const double yaw = std::abs(yaw_rate(p_.camera, *frame.gyro_radps));
+    straight_frames_ = yaw > p_.ttc.baseline_max_yaw_radps ? 0 : straight_frames_ + 1;
+  } else {
+    straight_frames_ = p_.ttc.baseline_frames;  // no gyro: no turn is known
+  }
+  const int longest = std::clamp(straight_frames_, 1, p_.ttc.baseline_frames);
+  anchors_.clear();
+  spans_.clear();
+  baseline_flow_.clear();
+  for (size_t m = 0; m < d.flow.size(); ++m) {
+    const Track& t = tracks_[flow_source_[m]];
+    const int a = std::min(t.n, longest);  // positions back, the previous one first
+    anchors_.push_back(a <= 1 ? d.flow[m].from : t.past[a - 1]);
+    spans_.push_back(frame.t_s - past_t_[std::max(a, 1) - 1]);
+    baseline_flow_.push_back({anchors_.back(), d.flow[m].to});
+  }
+  // the direction of travel over the baselines is their own FOE, not this frame's: the camera's
+  // velocity wanders by degrees from frame to frame as the tracks ride the ground
+  foe_.estimate(baseline_flow_, baseline_foe_);
+  if (!baseline_foe_.ok) {
+    d.flow_ttc.assign(d.flow.size(), FeatureTtc{});
+    return;
+  }
+  feature_ttc(d.flow, anchors_, spans_, baseline_foe_, d.dt_s, p_.ttc, d.flow_ttc);
+}
+
+// The tracked features become the next frame's, each track one position longer (the caller's
+// given features start afresh every frame).
+void Navigator::keep_tracks(bool given) {
+  const Decision& d = d_;
+  const int keep = p_.ttc.baseline_frames;
+  features_.clear();
+  next_tracks_.clear();
+  for (size_t m = 0; m < d.flow.size(); ++m) {
+    features_.push_back(d.flow[m].to);
+    Track t;
+    t.past[0] = d.flow[m].to;
+    t.n = 1;
+    if (!given && keep > 1) {
+      const Track& old = tracks_[flow_source_[m]];
+      t.past[1] = d.flow[m].from;  // the previous position, rotation taken out
+      for (int j = 2; j < keep && j <= old.n; ++j) t.past[j] = old.past[j - 1];
+      t.n = std::min(old.n + 1, keep);
+    }
+    next_tracks_.push_back(t);
+  }
+  std::swap(tracks_, next_tracks_);
 }
 
 // Entities: k-means on the tracked positions (on the first frame nothing is tracked yet), each
@@ -324,6 +396,12 @@ void Navigator::redetect(const cv::Mat& gray) {
   detector_.detect(gray, detected_, features_, max - static_cast<int>(features_.size()));
   d_.new_corners = static_cast<int>(detected_.corners.size());
   features_.insert(features_.end(), detected_.corners.begin(), detected_.corners.end());
+  for (const cv::Point2f& c : detected_.corners) {
+    Track t;
+    t.past[0] = c;
+    t.n = 1;
+    tracks_.push_back(t);
+  }
 }
 
 }  // namespace roverloop::nav

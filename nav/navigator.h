@@ -4,6 +4,7 @@
 // It knows nothing of where frames come from: rendered, a video file or a folder of images.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -178,8 +179,10 @@ class Navigator {
   void track(bool track_target);                         // LK from the previous frame (+ target)
   void derotate(const Frame& frame, bool track_target);  // the gyro's rotation taken out
   void take_given(const GivenPerception& g);             // the caller's perception instead
+  void time_features(const Frame& frame);                // each feature's TTC
   void cluster_and_time(const Frame& frame);             // k-means, ground places, cluster TTCs
   void arbitrate(const Frame& frame);  // behaviours: avoid > track > heading > cruise
+  void keep_tracks(bool given);        // features_ and tracks_ for the next frame
   void redetect(const cv::Mat& gray);
 
   NavParams p_;
@@ -200,6 +203,21 @@ class Navigator {
   std::optional<cv::Point2f> pending_target_;
 
   std::vector<cv::Point2f> features_;  // positions in the previous frame
+  // each feature's track, parallel to features_: past[j] is where it was j frames before the
+  // previous frame, its rotation since taken out; n positions held (at most ttc.baseline_frames)
+  struct Track {
+    std::array<cv::Point2f, kMaxTtcBaseline> past;
+    int n = 0;
+  };
+  std::vector<Track> tracks_, next_tracks_;
+  std::array<double, kMaxTtcBaseline> past_t_{};  // past_t_[j]: the time of the frame past[j]
+  std::vector<int> flow_source_;                  // per flow vector: its index in features_
+  std::vector<cv::Point2f> anchors_;              // per flow vector: its TTC baseline's start
+  std::vector<double> spans_;                     // and that baseline's duration, seconds
+  std::vector<FlowVector> baseline_flow_;         // per flow vector: anchor -> now
+  FoeResult baseline_foe_;                        // the FOE of baseline_flow_
+  int straight_frames_ = 0;  // frame intervals since the gyro last turned faster than
+                             // ttc.baseline_max_yaw_radps, this one included
   // scratch, reused every frame
   std::vector<cv::Point2f> from_, to_, back_, positions_;
   std::vector<TrackStatus> status_, back_status_;

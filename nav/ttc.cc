@@ -23,6 +23,25 @@ void feature_ttc(const std::vector<FlowVector>& flow, const FoeResult& foe, doub
   }
 }
 
+void feature_ttc(const std::vector<FlowVector>& flow, const std::vector<cv::Point2f>& anchors,
+                 const std::vector<double>& spans_s, const FoeResult& foe, double dt_s,
+                 const TtcParams& p, std::vector<FeatureTtc>& out) {
+  out.assign(flow.size(), FeatureTtc{});
+  if (!foe.ok || !foe.expanding || !(dt_s > 0.0)) return;
+  for (size_t i = 0; i < flow.size() && i < anchors.size() && i < spans_s.size(); ++i) {
+    const cv::Point2f radial = anchors[i] - foe.foe;
+    const cv::Point2f v = flow[i].to - anchors[i];
+    const double d = std::hypot(radial.x, radial.y);
+    const double n = std::hypot(v.x, v.y);
+    if (d < p.min_foe_distance_px || n <= 0.0 || radial.dot(v) <= 0.f || !(spans_s[i] > 0.0))
+      continue;
+    const double seconds = std::min(spans_s[i] * d / n, p.max_ttc_s);
+    out[i].frames = static_cast<float>(seconds / dt_s);
+    out[i].seconds = static_cast<float>(seconds);
+    out[i].ok = true;
+  }
+}
+
 void cluster_ttc(const std::vector<FeatureTtc>& ttc, const std::vector<int>& labels, int clusters,
                  const TtcParams& p, std::vector<ClusterTtc>& out, std::vector<float>& scratch) {
   out.assign(clusters, ClusterTtc{});

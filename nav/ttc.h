@@ -2,6 +2,13 @@
 // its flow vector, in frames; times the frame interval, in seconds. With the start point of the
 // vector (eq. 6) this is the TTC at the current frame, Z_t / T_z for a static point.
 // Unreliable near the FOE, where both terms go to zero, so such features get none.
+//
+// Over a longer baseline (an extension of the paper): with the feature's position a frames
+// before, its distance from the FOE then, d_a = f X / Z_a, over its displacement since,
+// f X (1/Z - 1/Z_a), is Z / (Z_a - Z): the TTC now in units of the baseline's duration. The
+// displacement grows with the baseline while the tracking error does not, so far features, whose
+// frame-to-frame flow is a fraction of a pixel, get a TTC worth reading. One frame back it is the
+// paper's formula exactly.
 #pragma once
 
 #include <vector>
@@ -11,6 +18,8 @@
 
 namespace roverloop::nav {
 
+inline constexpr int kMaxTtcBaseline = 8;  // the longest TTC baseline the navigator keeps, frames
+
 struct TtcParams {
   // features nearer the FOE get no TTC (docs/domain.md section 6: unreliable there)
   double min_foe_distance_px = 8.0;
@@ -18,6 +27,11 @@ struct TtcParams {
   double max_ttc_s = 1000.0;     // larger values are clamped (a feature at infinity)
   bool cluster_median = true;    // a cluster's TTC is the median of its features (robust
                                  // near the FOE, docs/domain.md section 6); false: the paper's mean
+  int baseline_frames = 1;       // a feature's TTC from its position this many frames back (or
+                                 // as far back as it is tracked); 1: the paper's, frame to frame
+  double baseline_max_yaw_radps = 0.05;  // a baseline reaches back no further than the last
+                                         // frame the gyro turned faster than this (a curved path
+                                         // has no one direction of travel)
 };
 
 template <class V>
@@ -29,6 +43,12 @@ void visit_fields(TtcParams& p, V& v) {
   v.field({"max_ttc_s", 1, 1e9, "s", "clamp for large TTCs"}, p.max_ttc_s);
   v.field({"cluster_median", 0, 1, "", "cluster TTC is the median (true) or the mean (false)"},
           p.cluster_median);
+  v.field({"baseline_frames", 1, kMaxTtcBaseline, "frames",
+           "a feature's TTC over its track this many frames back (1: frame to frame)"},
+          p.baseline_frames);
+  v.field({"baseline_max_yaw_radps", 0, 100, "rad/s",
+           "a TTC baseline starts after the last frame that turned faster"},
+          p.baseline_max_yaw_radps);
 }
 
 struct FeatureTtc {
@@ -47,6 +67,12 @@ struct ClusterTtc {
 
 // TTC of every flow vector. dt_s <= 0 (no frame interval) or a failed FOE give none.
 void feature_ttc(const std::vector<FlowVector>& flow, const FoeResult& foe, double dt_s,
+                 const TtcParams& p, std::vector<FeatureTtc>& out);
+
+// The same over longer baselines: flow vector i's start is replaced by `anchors[i]`, where the
+// feature was `spans_s[i]` seconds before (rotation removed). `dt_s` converts to frames.
+void feature_ttc(const std::vector<FlowVector>& flow, const std::vector<cv::Point2f>& anchors,
+                 const std::vector<double>& spans_s, const FoeResult& foe, double dt_s,
                  const TtcParams& p, std::vector<FeatureTtc>& out);
 
 // TTC per cluster; `labels` gives each flow vector's cluster in [0, clusters). `scratch` is

@@ -75,6 +75,61 @@ TEST(Navigator, LoomingPlaneTtcWithinTenPercent) {
   EXPECT_EQ(checked, 28);
 }
 
+TEST(Ttc, ALongerBaselineGivesTheTtcNowAndOneFrameBackIsThePapers) {
+  // a static point 0.4 m right and 0.1 m below the axis, the camera closing at 0.05 m a frame
+  const double f = 377.5, v = 0.05, dt = 1.0 / 7.0;
+  const cv::Point2f foe(175.5f, 139.5f);
+  auto at = [&](double z) { return foe + cv::Point2f(f * 0.4 / z, f * 0.1 / z); };
+  const double z_now = 1.5;
+  FoeResult r;
+  r.ok = r.expanding = true;
+  r.foe = foe;
+  const TtcParams p;
+  const std::vector<FlowVector> flow = {{at(z_now + v), at(z_now)}};
+  std::vector<FeatureTtc> one, four, paper;
+  feature_ttc(flow, {at(z_now + v)}, {dt}, r, dt, p, one);
+  feature_ttc(flow, {at(z_now + 4 * v)}, {4 * dt}, r, dt, p, four);
+  feature_ttc(flow, r, dt, p, paper);
+  const double truth = z_now / v * dt;  // seconds
+  ASSERT_TRUE(one[0].ok && four[0].ok && paper[0].ok);
+  EXPECT_NEAR(four[0].seconds, truth, 1e-4 * truth);
+  EXPECT_NEAR(four[0].frames, truth / dt, 1e-4 * truth / dt);
+  EXPECT_NEAR(one[0].seconds, paper[0].seconds, 1e-6 * truth);
+  // a point that came towards the FOE is an outlier, and no baseline gives no TTC
+  feature_ttc(flow, {at(z_now - v)}, {dt}, r, dt, p, one);
+  EXPECT_FALSE(one[0].ok);
+  feature_ttc(flow, {at(z_now + v)}, {0.0}, r, dt, p, one);
+  EXPECT_FALSE(one[0].ok);
+}
+
+// The median relative TTC error of a navigator's features on a far looming plane, whose
+// frame-to-frame flow is a fraction of a pixel.
+double far_ttc_error(int baseline_frames) {
+  const synth::Scene s = looming(8.0, 0.02);
+  const synth::SceneRenderer r(s);
+  NavParams p;
+  p.avoid.ttc_threshold_s = 0.0;  // only measure
+  p.ttc.baseline_frames = baseline_frames;
+  Navigator nav(p);
+  std::vector<double> e;
+  for (int i = 0; i < 24; ++i) {
+    const Decision& d =
+        nav.step({r.render(i), i / s.fps, std::nullopt, std::nullopt, std::nullopt});
+    if (i < 8) continue;
+    for (const FeatureTtc& f : d.flow_ttc)
+      if (f.ok) e.push_back(std::abs(f.seconds / r.ttc_s(0, i) - 1.0));
+  }
+  EXPECT_GT(e.size(), 1000u);
+  std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+  return e[e.size() / 2];
+}
+
+TEST(Navigator, AFiveFrameTtcBaselineCutsTheErrorOfFarFeatures) {
+  const double one = far_ttc_error(1), five = far_ttc_error(5);
+  EXPECT_LT(five, 0.5 * one) << "one frame " << one << ", five " << five;
+  EXPECT_LT(five, 0.1);
+}
+
 int first_avoid_turn(int side, int* first_frame) {
   const synth::SceneRenderer r(synth::rock_on_left_scene(side));
   Navigator nav(NavParams{});
@@ -221,19 +276,22 @@ TEST(Navigator, AWarmNavigatorAllocatesNothing) {
 TEST(Navigator, AWarmRobustNavigatorWithGyroHeadingAndOdometryAllocatesNothing) {
   const synth::SceneRenderer r(synth::rock_on_left_scene(-1));
   const auto frames = render(r, 30);
-  NavParams p;
-  ASSERT_TRUE(nav_preset("robust", p));
-  Navigator nav(p);
-  auto frame = [&](int i) { return Frame{frames[i], i / 7.0, cv::Vec3d(0, 0.01, 0), 0.05, 0.2}; };
-  for (int i = 0; i < 3; ++i) nav.step(frame(i));
-  const long before = g_allocations.load();
-  for (int i = 3; i < 30; ++i) {
-    const Decision& d = nav.step(frame(i));
-    EXPECT_EQ(d.flow_place.size(), d.flow.size());
-    EXPECT_DOUBLE_EQ(d.speed_mps,
-                     std::hypot(0.2, 0.01 * std::cos(12 * M_PI / 180) * p.camera.lever_m));
+  for (int baseline : {1, 5}) {
+    NavParams p;
+    ASSERT_TRUE(nav_preset("robust", p));
+    p.ttc.baseline_frames = baseline;
+    Navigator nav(p);
+    auto frame = [&](int i) { return Frame{frames[i], i / 7.0, cv::Vec3d(0, 0.01, 0), 0.05, 0.2}; };
+    for (int i = 0; i < 3; ++i) nav.step(frame(i));
+    const long before = g_allocations.load();
+    for (int i = 3; i < 30; ++i) {
+      const Decision& d = nav.step(frame(i));
+      EXPECT_EQ(d.flow_place.size(), d.flow.size());
+      EXPECT_DOUBLE_EQ(d.speed_mps,
+                       std::hypot(0.2, 0.01 * std::cos(12 * M_PI / 180) * p.camera.lever_m));
+    }
+    EXPECT_EQ(g_allocations.load() - before, 0) << "TTC baseline " << baseline;
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
 // Frames of a camera yawing about its own y axis (down) by `rad_per_frame`, over a far textured
