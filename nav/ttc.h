@@ -6,9 +6,10 @@
 // Over a longer baseline (an extension of the paper): with the feature's position a frames
 // before, its distance from the FOE then, d_a = f X / Z_a, over its displacement since,
 // f X (1/Z - 1/Z_a), is Z / (Z_a - Z): the TTC now in units of the baseline's duration. The
-// displacement grows with the baseline while the tracking error does not, so far features, whose
-// frame-to-frame flow is a fraction of a pixel, get a TTC worth reading. One frame back it is the
-// paper's formula exactly.
+// displacement grows with the baseline while the tracking error does not, which helps far
+// features whose frame-to-frame flow is a fraction of a pixel, as long as the direction of travel
+// holds over the baseline (on the tracked rover it does not: docs/navigator.md, section 5). One
+// frame back it is the paper's formula exactly.
 #pragma once
 
 #include <vector>
