@@ -11,11 +11,13 @@
 // height above the ground H = h - D, and its offset right of the rover's centre line X = Z x_n.
 // A feature is an obstacle when it lies in the rover's corridor (|X| under the half width),
 // stands above the ground (H over min_height_m: the ground ahead, which comes closer than any
-// threshold, is not an obstacle) and lies below the camera by a margin (D over below_camera_m:
-// the skyline, whose features slide along the sky's edge, sits at the camera's height and gets
-// spurious small TTCs). This replaces the paper's image-row cut (nav.avoid.roi_top /
-// roi_bottom) with the rover's own geometry, and a cluster off to one side no longer turns the
-// rover away from nothing.
+// threshold, is not an obstacle) and lies below the camera by a margin (D over below_camera_m).
+// The margin is for the skyline: its features slide along the sky's edge as the terrain's
+// silhouette changes, their TTCs come out 3 to 90 times too short, and a too-short TTC on a
+// ray near the horizon places a feature close by and just under the camera (measured on an
+// undulating plain: 0.16-0.26 m above the ground, the camera at 0.27 m).
+// This replaces the paper's image-row cut (nav.avoid.roi_top / roi_bottom) with the rover's own
+// geometry, and a cluster off to one side no longer turns the rover away from nothing.
 #pragma once
 
 #include <Eigen/Core>
@@ -54,7 +56,8 @@ struct GroundParams {
   bool enabled = false;                 // the paper judges every cluster, in rows of interest
   double corridor_half_width_m = 0.25;  // half the rover's width (0.33 m) plus a margin
   double min_height_m = 0.06;           // lower features are the ground
-  double below_camera_m = 0.04;         // higher features are the skyline's (or above the rover)
+  double below_camera_m = 0.08;         // higher features are the skyline's (or above the rover):
+                                        // an obstacle feature stands at most h - 0.08 m high
   double speed_mps = 0.2;           // the rover's speed at a forward command of 1, when the frame
                                     // carries no odometry
   double min_ray_drop = 0.05;       // fit only features whose ray points this far below the

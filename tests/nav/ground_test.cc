@@ -51,10 +51,15 @@ TEST(GroundModel, FitsTheGroundAndPlacesWhatStandsOnIt) {
   for (double D = 0.6; D <= 3.0; D += 0.3)
     for (double L = -0.8; L <= 0.8; L += 0.2) s.add(rig.see(D, L, 0.0));
   const size_t ground = s.flow.size();
-  const double rock_h[] = {0.10, 0.15, 0.20};
+  const double rock_h[] = {0.10, 0.15, 0.18};
   for (double H : rock_h) s.add(rig.see(0.5, 0.05, H));  // a rock ahead in the corridor
   s.add(rig.see(0.6, 0.6, 0.15));                        // a rock beside the path
   s.add(rig.see(8.0, 0.0, rig.cam.height_m), 1.0);       // a skyline feature, spurious TTC
+  s.add(rig.see(0.5, 0.0, 0.22));                        // the top of a tall rock
+  // a crest's skyline 2.6 m ahead whose TTC came out 5 times too short (measured on an
+  // undulating plain): it is placed close by, just under the camera
+  const Rig::Seen crest = rig.see(2.6, 0.0, 0.0);
+  s.add(crest, crest.ttc_s / 5);
 
   GroundParams p;
   p.enabled = true;
@@ -81,6 +86,13 @@ TEST(GroundModel, FitsTheGroundAndPlacesWhatStandsOnIt) {
   EXPECT_NEAR(place[ground + 3].lateral_m, -0.6, 0.01);
   EXPECT_FALSE(place[ground + 3].obstacle) << "outside the corridor";
   EXPECT_FALSE(place[ground + 4].obstacle) << "at the camera's height: the skyline";
+  EXPECT_NEAR(place[ground + 5].height_m, 0.22, 0.01);
+  EXPECT_FALSE(place[ground + 5].obstacle) << "within below_camera_m of the camera";
+  const FeaturePlace& sky = place[ground + 6];
+  EXPECT_GT(sky.height_m, p.min_height_m) << "a too-short TTC lifts the crest off the ground";
+  EXPECT_LT(rig.cam.height_m - sky.height_m, p.below_camera_m) << "and up to the camera";
+  EXPECT_GT(rig.cam.height_m - sky.height_m, 0.04) << "beyond the margin of 0.04 m";
+  EXPECT_FALSE(sky.obstacle) << "the crest's skyline";
 }
 
 TEST(GroundModel, TooFewGroundFeaturesOrNoFoeFallBackOrPlaceNothing) {
