@@ -127,6 +127,11 @@ if(SYSTEM_PYTHON3)
            COMMAND ${SYSTEM_PYTHON3} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_attribute_collisions.py)
   set_tests_properties(attribute_collisions PROPERTIES LABELS cli)
+  # examples/attribute_false_alarms.py likewise
+  add_test(NAME attribute_false_alarms
+           COMMAND ${SYSTEM_PYTHON3} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python/test_attribute_false_alarms.py)
+  set_tests_properties(attribute_false_alarms PROPERTIES LABELS cli)
 endif()
 if(SYSTEM_PYTHON3 AND TARGET roverloop_python)
   # the Python API (pytest): a Python loop equals `roverloop run`, observations, errors, ground
