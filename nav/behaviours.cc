@@ -41,14 +41,19 @@ ObstacleAvoidance::ObstacleAvoidance(const AvoidParams& p) : p_(p) {}
 
 void ObstacleAvoidance::update(const std::vector<ClusterView>& clusters, int height,
                                AvoidState& s) const {
-  // the most urgent cluster under the threshold, inside the rows of interest
+  // the most urgent cluster under the threshold (or about to leave the view), inside the rows of
+  // interest
   s.trigger = -1;
-  float best = static_cast<float>(p_.ttc_threshold_s);
+  s.leaving = false;
+  const float threshold = static_cast<float>(p_.ttc_threshold_s);
+  const float exit = static_cast<float>(p_.exit_time_s);
+  float best = std::numeric_limits<float>::infinity();
   for (size_t i = 0; i < clusters.size(); ++i) {
     const ClusterView& c = clusters[i];
     const double row = c.centroid.y / std::max(height, 1);
     if (!c.ttc.ok || row < p_.roi_top || row > p_.roi_bottom) continue;
-    if (c.ttc.value_s < best) {
+    const bool under = c.ttc.value_s < threshold || (exit > 0 && c.exit_s < exit);
+    if (under && c.ttc.value_s < best) {
       best = c.ttc.value_s;
       s.trigger = static_cast<int>(i);
     }
@@ -65,6 +70,7 @@ void ObstacleAvoidance::update(const std::vector<ClusterView>& clusters, int hei
     s.active = true;
     s.hold_left = p_.hold_frames;
     s.trigger_ttc_s = c.ttc.value_s;
+    s.leaving = !(c.ttc.value_s < threshold);
   } else if (s.active) {
     if (s.hold_left > 0) {
       --s.hold_left;

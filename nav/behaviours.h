@@ -4,6 +4,7 @@
 // left (counter-clockwise seen from above).
 #pragma once
 
+#include <limits>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -35,6 +36,11 @@ struct AvoidParams {
   int confirm_frames = 1;        // extension: a manoeuvre starts when a cluster has been under
                                  // the threshold this many frames in a row (1: at once, as in
                                  // the paper); one frame's outlier TTCs then turn nothing
+  double exit_time_s = 0.0;      // extension: a cluster whose first obstacle feature leaves the
+                                 // view sideways within this time, driving on as now, counts as
+                                 // under the threshold: an obstacle near the corridor's edge
+                                 // leaves the view before its TTC reaches the threshold, and is
+                                 // then touched by the rover's flank; 0 = off, as in the paper
 };
 
 template <class V>
@@ -54,6 +60,9 @@ void visit_fields(AvoidParams& p, V& v) {
           p.stop_ttc_s);
   v.field({"confirm_frames", 1, 100, "frames", "frames in a row under the threshold to start"},
           p.confirm_frames);
+  v.field({"exit_time_s", 0, 1000, "s",
+           "a cluster leaving the view sideways within this time is avoided (0 = off)"},
+          p.exit_time_s);
 }
 
 struct TargetParams {
@@ -128,6 +137,11 @@ struct ClusterView {
   int left = 0;  // members left of the reference column
   int right = 0;
   ClusterTtc ttc;
+  // time until the first of its obstacle features leaves the image sideways, driving on as now
+  // (s): a feature at x moves away from the FOE at x_f, and leaves at the edge x_e when its depth
+  // has shrunk by (x - x_f) / (x_e - x_f), after TTC (1 - (x - x_f) / (x_e - x_f)); infinite
+  // without an FOE
+  float exit_s = std::numeric_limits<float>::infinity();
 };
 
 struct AvoidState {
@@ -136,6 +150,8 @@ struct AvoidState {
   int trigger = -1;   // index of the triggering cluster this frame, -1 for none
   int hold_left = 0;  // frames of hold remaining
   float trigger_ttc_s = 0.f;
+  bool leaving = false;  // the trigger this frame is a cluster leaving the view (exit_time_s),
+                         // not one under the TTC threshold
   bool stopped = false;  // an obstacle came under stop_ttc_s: stopped, waiting for an operator
   int streak = 0;        // frames in a row with a cluster under the threshold
 };

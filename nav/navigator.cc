@@ -28,6 +28,7 @@ bool nav_preset(const std::string& name, NavParams& out) {
     p.ground.enabled = true;
     p.avoid.ttc_threshold_s = 3.0;
     p.avoid.confirm_frames = 2;
+    p.avoid.exit_time_s = 1.4;
     p.heading.enabled = true;
     p.heading.clear_frames = 14;
   } else if (name != "paper") {
@@ -321,10 +322,20 @@ void Navigator::cluster_and_time(const Frame& frame) {
     views_[c].members = cl_.members[c];
     views_[c].ttc = cttc_[c];
   }
+  // the side of each cluster's obstacle, and when the first of its timed features leaves the
+  // view sideways (they move away from the FOE)
+  const bool foe_in = d.foe.ok && d.foe.foe.x > 0 && d.foe.foe.x < static_cast<float>(width - 1);
   for (size_t i = 0; i < positions_.size(); ++i) {
-    if (p_.ground.enabled && !d.flow_place[i].obstacle) continue;  // the side of the obstacle
+    if (p_.ground.enabled && !d.flow_place[i].obstacle) continue;
     ClusterView& v = views_[cl_.labels[i]];
-    (positions_[i].x < ref_x ? v.left : v.right)++;
+    const float x = positions_[i].x;
+    (x < ref_x ? v.left : v.right)++;
+    const FeatureTtc& t = (*cluster_input)[i];
+    if (!foe_in || !t.ok) continue;
+    const float fx = d.foe.foe.x;
+    const float edge = x < fx ? 0.f : static_cast<float>(width - 1);
+    const float remaining = std::max(0.f, 1.f - (x - fx) / (edge - fx));
+    v.exit_s = std::min(v.exit_s, t.seconds * remaining);
   }
 }
 
@@ -354,7 +365,9 @@ void Navigator::arbitrate(const Frame& frame) {
   } else if (d.avoid.active) {
     d.behaviour = Behaviour::kAvoid;
     d.command = avoid_.command(d.avoid);
-    d.reason = d.avoid.trigger >= 0 ? "cluster under the TTC threshold" : "holding the turn";
+    d.reason = d.avoid.trigger < 0 ? "holding the turn"
+               : d.avoid.leaving   ? "cluster leaving the view sideways"
+                                   : "cluster under the TTC threshold";
   } else if (tg.designated && tg.lost) {
     d.behaviour = Behaviour::kStop;
     d.command = {};
@@ -381,8 +394,13 @@ void Navigator::arbitrate(const Frame& frame) {
   frames_since_avoid_ = d.behaviour == Behaviour::kAvoid ? 0 : frames_since_avoid_ + 1;
   d.clusters.resize(views_.size());
   for (size_t c = 0; c < views_.size(); ++c)
-    d.clusters[c] = {views_[c].centroid, views_[c].members, views_[c].left,
-                     views_[c].right,    views_[c].ttc,     static_cast<int>(c) == d.avoid.trigger};
+    d.clusters[c] = {views_[c].centroid,
+                     views_[c].members,
+                     views_[c].left,
+                     views_[c].right,
+                     views_[c].ttc,
+                     views_[c].exit_s,
+                     static_cast<int>(c) == d.avoid.trigger};
 }
 
 void Navigator::redetect(const cv::Mat& gray) {

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <random>
@@ -61,7 +62,8 @@ struct NavParams {
 //   no heading hold, every cluster in view judged by its TTC alone;
 // - "robust": the paper's pipeline with its extensions on: gyro de-rotation, forward-backward
 //   checked tracks, obstacles told from the ground in the rover's corridor (nav.ground, no row
-//   cut), a trigger confirmed over two frames, and heading hold.
+//   cut), a trigger confirmed over two frames, obstacles avoided before they leave the view
+//   sideways, and heading hold.
 // Returns false for another name.
 bool nav_preset(const std::string& name, NavParams& out);
 inline constexpr const char* kNavPresets = "presets: paper, robust";
@@ -127,6 +129,7 @@ struct ClusterInfo {
   int members = 0;
   int left = 0, right = 0;  // members left / right of the side reference
   ClusterTtc ttc;
+  float exit_s = std::numeric_limits<float>::infinity();  // ClusterView::exit_s
   bool threat = false;  // this cluster triggered avoidance this frame
 };
 

@@ -12,7 +12,8 @@ Oracle::Oracle(const Scenario& s, const Intrinsics& K, const World& world)
       rays_(K.rays()),
       stride_(std::max(1, static_cast<int>(std::lround(s.nav.corners.min_distance_px)))),
       border_(std::max(0, s.nav.corners.border_px)),
-      max_ttc_s_(s.nav.ttc.max_ttc_s) {
+      max_ttc_s_(s.nav.ttc.max_ttc_s),
+      corridor_m_(s.nav.ground.enabled ? s.nav.ground.corridor_half_width_m : 0.0) {
   const double hazard = hazard_height_m(s);
   hazard_.assign(kRoverId, 0);
   for (const Rock& r : world.rocks())
@@ -52,7 +53,8 @@ void Oracle::perceive(const CameraImage& now, const Eigen::Isometry3d& X_WC_prev
       t.frames = static_cast<float>(seconds / dt_s);
       t.ok = true;
       out.ttc.push_back(t);
-      out.obstacle.push_back(id[u] < hazard_.size() ? hazard_[id[u]] : 0);
+      const bool in_corridor = corridor_m_ <= 0 || std::abs(p2.x()) < corridor_m_;
+      out.obstacle.push_back(in_corridor && id[u] < hazard_.size() ? hazard_[id[u]] : 0);
     }
   }
   nav::FoeResult& foe = out.foe;

@@ -23,8 +23,10 @@ class Oracle {
  public:
   // Samples the image of camera K on a grid as dense as the navigator's corner detector may place
   // its corners (nav.corners.min_distance_px apart, nav.corners.border_px from the edges), so
-  // that no rock goes unseen for want of texture; a rock taller than the scenario's hazard
-  // height is an obstacle.
+  // that no rock goes unseen for want of texture. A feature on a rock taller than the scenario's
+  // hazard height is an obstacle; with the ground model on (nav.ground.enabled), only inside the
+  // rover's corridor (|x| under nav.ground.corridor_half_width_m in the camera frame), the
+  // question the ground model answers from vision.
   Oracle(const Scenario& s, const Intrinsics& K, const World& world);
 
   // The perception of frame t (its depth and ids, the camera at X_WC_now) after the camera moved
@@ -39,6 +41,7 @@ class Oracle {
   int stride_ = 1;               // grid spacing (px)
   int border_ = 0;               // no samples this close to the image edge (px)
   double max_ttc_s_ = 0;         // nav.ttc.max_ttc_s: the clamp the navigator uses
+  double corridor_m_ = 0;        // half width of the obstacles' corridor; 0: no corridor
   std::vector<uint8_t> hazard_;  // by instance id: 1 for a rock taller than the hazard height
 };
 

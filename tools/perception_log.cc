@@ -24,6 +24,7 @@ nlohmann::json perception_json(const nav::Decision& d) {
                         {"ttc_s", c.ttc.ok ? json(r3(c.ttc.value_s)) : json()},
                         {"ttc_mean_s", c.ttc.count ? json(r3(c.ttc.mean_s)) : json()},
                         {"ttc_features", c.ttc.count},
+                        {"exit_s", std::isfinite(c.exit_s) ? json(r3(c.exit_s)) : json()},
                         {"threat", c.threat}});
   json j = {
       {"frame", d.frame},

@@ -375,16 +375,16 @@ TEST(Navigator, HeadingHoldSteersTheShortWayBackToTheGoalHeading) {
   }
 }
 
-// Given perception: a block of features left of the FOE closing in under the TTC threshold,
-// ground features elsewhere far away.
-GivenPerception given_rock_on_left(float rock_ttc_s) {
+// Given perception: a block of obstacle features in columns [x_lo, x_hi) closing in at
+// rock_ttc_s, ground features elsewhere far away; the FOE at column 176.
+GivenPerception given_rock(float rock_ttc_s, int x_lo, int x_hi) {
   GivenPerception g;
   g.foe.foe = {176.f, 100.f};
   g.foe.ok = true;
   g.foe.status = FoeStatus::kOk;
   for (int y = 40; y < 240; y += 20)
     for (int x = 20; x < 340; x += 20) {
-      const bool rock = x < 140 && y > 100 && y < 200;
+      const bool rock = x >= x_lo && x < x_hi && y > 100 && y < 200;
       const cv::Point2f to(static_cast<float>(x), static_cast<float>(y));
       g.flow.push_back({to - 0.02f * (to - g.foe.foe), to});
       FeatureTtc t;
@@ -396,6 +396,9 @@ GivenPerception given_rock_on_left(float rock_ttc_s) {
     }
   return g;
 }
+
+// Left of the FOE, the rock's block.
+GivenPerception given_rock_on_left(float rock_ttc_s) { return given_rock(rock_ttc_s, 0, 140); }
 
 TEST(Navigator, GivenPerceptionStandsForItsOwnAndTurnsAwayFromTheRockItNames) {
   for (const char* preset : {"paper", "robust"}) {
@@ -420,6 +423,47 @@ TEST(Navigator, GivenPerceptionStandsForItsOwnAndTurnsAwayFromTheRockItNames) {
       if (d.behaviour == Behaviour::kAvoid) turn = d.command.turn < 0 ? -1 : 1;
     }
     EXPECT_EQ(turn, -1) << preset << ": the rock is on the left, so the turn is to the right";
+  }
+}
+
+// A rock near the right edge with a TTC over the threshold leaves the view before its TTC
+// reaches it: with nav.avoid.exit_time_s it is avoided (to the left) while still in view.
+TEST(Navigator, AnObstacleAboutToLeaveTheViewSidewaysIsAvoidedAboveTheThreshold) {
+  // features in columns 300 and 320: the outer one leaves after 4 (1 - 144 / 175) = 0.71 s
+  const GivenPerception rock = given_rock(4.0f, 300, 340);
+  const cv::Mat blank(280, 352, CV_8UC1, cv::Scalar(90));
+  for (const double exit_s : {0.0, 1.0}) {
+    NavParams p;
+    ASSERT_TRUE(nav_preset("robust", p));
+    p.perception = "oracle";
+    p.avoid.exit_time_s = exit_s;
+    ASSERT_GT(4.0, p.avoid.ttc_threshold_s);
+    Navigator nav(p);
+    Frame f{blank, 0.0, cv::Vec3d(0, 0, 0), 0.0, 0.1};
+    f.given = &rock;
+    int turn = 0;
+    for (int i = 0; i < 4 && turn == 0; ++i) {
+      f.t_s = i / 7.0;
+      const Decision& d = nav.step(f);
+      if (d.behaviour == Behaviour::kAvoid) turn = d.command.turn < 0 ? -1 : 1;
+    }
+    if (exit_s == 0)
+      EXPECT_EQ(turn, 0) << "without the exit trigger, a 4 s TTC is over the threshold";
+    else
+      EXPECT_EQ(turn, +1) << "the rock is on the right and leaving the view: turn left";
+  }
+  // in the middle of the view (columns 160 and 180) the same TTC leaves it after 3.6 s or more
+  const GivenPerception ahead = given_rock(4.0f, 160, 200);
+  NavParams p;
+  ASSERT_TRUE(nav_preset("robust", p));
+  p.perception = "oracle";
+  p.avoid.exit_time_s = 1.0;
+  Navigator nav(p);
+  Frame f{blank, 0.0, cv::Vec3d(0, 0, 0), 0.0, 0.1};
+  f.given = &ahead;
+  for (int i = 0; i < 4; ++i) {
+    f.t_s = i / 7.0;
+    EXPECT_NE(nav.step(f).behaviour, Behaviour::kAvoid) << i;
   }
 }
 

@@ -160,7 +160,8 @@ TEST(Episode, DrivingIntoARockWithAvoidanceOffIsACollisionWithThatRock) {
 }
 
 TEST(Oracle, HandsTheBehavioursTheTrueFoeTtcAndObstaclesOfTheCamerasMotion) {
-  const Scenario s = load("rock_ahead");
+  // a corridor narrower than the rock, so that part of it lies outside
+  const Scenario s = load("rock_ahead", {"nav.ground.corridor_half_width_m=0.05"});
   Episode ep(s, Renderer::Outputs::kGroundTruth);
   const Oracle oracle(s, ep.intrinsics(), ep.world());
   nav::Decision ahead;
@@ -188,13 +189,19 @@ TEST(Oracle, HandsTheBehavioursTheTrueFoeTtcAndObstaclesOfTheCamerasMotion) {
   EXPECT_LT(g.flow.size(), cells);
   EXPECT_GT(g.flow.size(), cells / 2);
   const cv::Mat ttc = ttc_truth(ep.intrinsics().rays(), ep.image(), prev, ep.X_WC(), dt);
-  int on_rock = 0, expanding = 0;
+  ASSERT_TRUE(s.nav.ground.enabled);
+  const cv::Mat rays = ep.intrinsics().rays();
+  int on_rock = 0, on_rock_outside = 0, expanding = 0;
   for (size_t i = 0; i < g.flow.size(); ++i) {
     const cv::Point2f to = g.flow[i].to;
     const int u = static_cast<int>(to.x), v = static_cast<int>(to.y);
     const uint16_t id = ep.image().instances.at<uint16_t>(v, u);
-    EXPECT_EQ(g.obstacle[i] != 0, id == 1) << "only the 0.3 m rock is a hazard";
+    // only the 0.3 m rock is a hazard, and only inside the rover's corridor
+    const double x_m = rays.at<cv::Vec2f>(v, u)[0] * ep.image().depth_m.at<float>(v, u);
+    const bool in_corridor = std::abs(x_m) < s.nav.ground.corridor_half_width_m;
+    EXPECT_EQ(g.obstacle[i] != 0, id == 1 && in_corridor) << i << " x " << x_m;
     on_rock += id == 1;
+    on_rock_outside += id == 1 && !in_corridor;
     ASSERT_TRUE(g.ttc[i].ok);
     const float truth = std::min(ttc.at<float>(v, u), static_cast<float>(s.nav.ttc.max_ttc_s));
     EXPECT_NEAR(g.ttc[i].seconds, truth, 1e-3 * truth) << i;
@@ -202,6 +209,7 @@ TEST(Oracle, HandsTheBehavioursTheTrueFoeTtcAndObstaclesOfTheCamerasMotion) {
     expanding += radial.dot(motion) > 0;
   }
   EXPECT_GE(on_rock, 5) << "the rock ahead is in view";
+  EXPECT_GT(on_rock_outside, 0) << "the rock reaches out of the corridor";
   EXPECT_GT(expanding, 0.9 * static_cast<double>(g.flow.size())) << "forward motion";
 }
 
