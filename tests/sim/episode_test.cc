@@ -149,9 +149,9 @@ TEST(Episode, TheNavigatorReadsTheGyroAndHeadingThroughTheAttitudeSensors) {
 }
 
 TEST(Episode, DrivingIntoARockWithAvoidanceOffIsACollisionWithThatRock) {
-  // a threshold of 0 s never triggers: the rover drives straight into the rock
-  const Scenario s =
-      load("rock_ahead", {"nav.avoid.ttc_threshold_s=0", "nav.heading.enabled=false"});
+  // a threshold of 0 s and no exit trigger never trigger: the rover drives straight into the rock
+  const Scenario s = load("rock_ahead", {"nav.avoid.ttc_threshold_s=0", "nav.avoid.exit_time_s=0",
+                                         "nav.heading.enabled=false"});
   const EpisodeResult r = run_episode(s);
   EXPECT_EQ(r.outcome, "collision") << r.cause;
   EXPECT_EQ(r.collision_rock, 1);
@@ -217,11 +217,11 @@ TEST(Oracle, TheSameBehavioursOnTheTruthAvoidTheRockAndStillObeyTheirThreshold) 
   const EpisodeResult r = run_episode(load("rock_ahead", {"nav.perception=oracle"}));
   EXPECT_EQ(r.outcome, "success") << r.cause;
   EXPECT_GE(r.metrics.avoidance_manoeuvres, 1);
-  // the oracle changes what the behaviours see, not what they do: with a 0 s threshold nothing
-  // triggers, and the rover drives into the rock
+  // the oracle changes what the behaviours see, not what they do: with a 0 s threshold and no
+  // exit trigger nothing triggers, and the rover drives into the rock
   const EpisodeResult blind =
       run_episode(load("rock_ahead", {"nav.perception=oracle", "nav.avoid.ttc_threshold_s=0",
-                                      "nav.heading.enabled=false"}));
+                                      "nav.avoid.exit_time_s=0", "nav.heading.enabled=false"}));
   EXPECT_EQ(blind.outcome, "collision") << blind.cause;
   Scenario s = load("target_rock", {"nav.perception=oracle"});
   EXPECT_THROW(check(s, true), std::invalid_argument) << "the oracle tracks no target";
