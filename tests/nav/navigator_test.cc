@@ -445,7 +445,14 @@ TEST(Navigator, AnObstacleAboutToLeaveTheViewSidewaysIsAvoidedAboveTheThreshold)
     for (int i = 0; i < 4 && turn == 0; ++i) {
       f.t_s = i / 7.0;
       const Decision& d = nav.step(f);
-      if (d.behaviour == Behaviour::kAvoid) turn = d.command.turn < 0 ? -1 : 1;
+      if (d.behaviour != Behaviour::kAvoid) continue;
+      turn = d.command.turn < 0 ? -1 : 1;
+      EXPECT_STREQ(d.reason, "cluster leaving the view sideways");
+      const nlohmann::json log = perception_json(d);  // each cluster's exit time is logged
+      bool logged = false;
+      for (const auto& c : log["clusters"])
+        logged = logged || (c["threat"] && c["exit_s"].is_number() && c["exit_s"] < exit_s);
+      EXPECT_TRUE(logged) << log["clusters"].dump();
     }
     if (exit_s == 0)
       EXPECT_EQ(turn, 0) << "without the exit trigger, a 4 s TTC is over the threshold";
