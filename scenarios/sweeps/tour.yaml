@@ -1,8 +1,11 @@
 # The README's tour: does one rock dead ahead get avoided, by avoidance TTC threshold?
-# 3 configurations x 6 seeds = 18 short episodes (about half a minute on 2 cores).
+# 3 configurations x 6 seeds = 18 short episodes (about half a minute on 2 cores). The exit
+# trigger is off, so that the threshold alone decides (with it on, its 1.4 s catch the rock at
+# every threshold: 6 of 6 each).
 name: tour
 scenarios: [../rock_ahead.yaml]
 grid:
   nav.avoid.ttc_threshold_s: [1.5, 3, 4.5]
 seeds: 0..5
+set: [nav.avoid.exit_time_s=0]
 timeout_s: 300
