@@ -426,52 +426,45 @@ TEST(Navigator, GivenPerceptionStandsForItsOwnAndTurnsAwayFromTheRockItNames) {
   }
 }
 
+// The first avoidance turn (+1 left, -1 right, 0 none) of the robust navigator with
+// nav.avoid.exit_time_s = exit_s, fed `given` for 4 frames; each turn must be the exit trigger's,
+// with the triggering cluster's exit time in the perception log.
+int first_exit_turn(const GivenPerception& given, double exit_s) {
+  NavParams p;
+  EXPECT_TRUE(nav_preset("robust", p));
+  p.perception = "oracle";
+  p.avoid.exit_time_s = exit_s;
+  EXPECT_GT(4.0, p.avoid.ttc_threshold_s) << "the rocks below are over the threshold";
+  Navigator nav(p);
+  const cv::Mat blank(280, 352, CV_8UC1, cv::Scalar(90));
+  Frame f{blank, 0.0, cv::Vec3d(0, 0, 0), 0.0, 0.1};
+  f.given = &given;
+  for (int i = 0; i < 4; ++i) {
+    f.t_s = i / 7.0;
+    const Decision& d = nav.step(f);
+    if (d.behaviour != Behaviour::kAvoid) continue;
+    EXPECT_STREQ(d.reason, "cluster leaving the view sideways");
+    const nlohmann::json log = perception_json(d);  // each cluster's exit time is logged
+    bool logged = false;
+    for (const auto& c : log["clusters"])
+      logged = logged || (c["threat"] && c["exit_s"].is_number() && c["exit_s"] < exit_s);
+    EXPECT_TRUE(logged) << log["clusters"].dump();
+    return d.command.turn < 0 ? -1 : 1;
+  }
+  return 0;
+}
+
 // A rock near the right edge with a TTC over the threshold leaves the view before its TTC
 // reaches it: with nav.avoid.exit_time_s it is avoided (to the left) while still in view.
 TEST(Navigator, AnObstacleAboutToLeaveTheViewSidewaysIsAvoidedAboveTheThreshold) {
   // features in columns 300 and 320: the outer one leaves after 4 (1 - 144 / 175) = 0.71 s
   const GivenPerception rock = given_rock(4.0f, 300, 340);
-  const cv::Mat blank(280, 352, CV_8UC1, cv::Scalar(90));
-  for (const double exit_s : {0.0, 1.0}) {
-    NavParams p;
-    ASSERT_TRUE(nav_preset("robust", p));
-    p.perception = "oracle";
-    p.avoid.exit_time_s = exit_s;
-    ASSERT_GT(4.0, p.avoid.ttc_threshold_s);
-    Navigator nav(p);
-    Frame f{blank, 0.0, cv::Vec3d(0, 0, 0), 0.0, 0.1};
-    f.given = &rock;
-    int turn = 0;
-    for (int i = 0; i < 4 && turn == 0; ++i) {
-      f.t_s = i / 7.0;
-      const Decision& d = nav.step(f);
-      if (d.behaviour != Behaviour::kAvoid) continue;
-      turn = d.command.turn < 0 ? -1 : 1;
-      EXPECT_STREQ(d.reason, "cluster leaving the view sideways");
-      const nlohmann::json log = perception_json(d);  // each cluster's exit time is logged
-      bool logged = false;
-      for (const auto& c : log["clusters"])
-        logged = logged || (c["threat"] && c["exit_s"].is_number() && c["exit_s"] < exit_s);
-      EXPECT_TRUE(logged) << log["clusters"].dump();
-    }
-    if (exit_s == 0)
-      EXPECT_EQ(turn, 0) << "without the exit trigger, a 4 s TTC is over the threshold";
-    else
-      EXPECT_EQ(turn, +1) << "the rock is on the right and leaving the view: turn left";
-  }
+  EXPECT_EQ(first_exit_turn(rock, 0.0), 0)
+      << "without the exit trigger, a 4 s TTC is over the threshold";
+  EXPECT_EQ(first_exit_turn(rock, 1.0), +1)
+      << "the rock is on the right and leaving the view: turn left";
   // in the middle of the view (columns 160 and 180) the same TTC leaves it after 3.6 s or more
-  const GivenPerception ahead = given_rock(4.0f, 160, 200);
-  NavParams p;
-  ASSERT_TRUE(nav_preset("robust", p));
-  p.perception = "oracle";
-  p.avoid.exit_time_s = 1.0;
-  Navigator nav(p);
-  Frame f{blank, 0.0, cv::Vec3d(0, 0, 0), 0.0, 0.1};
-  f.given = &ahead;
-  for (int i = 0; i < 4; ++i) {
-    f.t_s = i / 7.0;
-    EXPECT_NE(nav.step(f).behaviour, Behaviour::kAvoid) << i;
-  }
+  EXPECT_EQ(first_exit_turn(given_rock(4.0f, 160, 200), 1.0), 0);
 }
 
 TEST(Navigator, TheOraclePerceptionWithoutGivenPerceptionIsAClearError) {
