@@ -1,6 +1,9 @@
 #include "nav/pyramid_lk.h"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
 
 namespace roverloop::nav {
 
@@ -52,7 +55,8 @@ const char* to_string(TrackStatus s) {
   return "?";
 }
 
-// the border of a padded image, mirrored from its inside (OpenCV's BORDER_REFLECT_101)
+// the border of a padded image, mirrored from its inside (OpenCV's BORDER_REFLECT_101); the
+// same in either orientation of the image
 static void fill_border(cv::Mat& m, int pad) {
   const int w = m.cols - 2 * pad, h = m.rows - 2 * pad;
   // reflect-101 repeats with period 2n - 2; an image one pixel wide has only that pixel (the
@@ -77,57 +81,70 @@ static void fill_border(cv::Mat& m, int pad) {
   }
 }
 
-// 5-tap binomial blur and decimation by 2 from the inside of `src` into the inside of `dst`
-static void pyr_down(const cv::Mat& src, cv::Mat& dst, cv::Mat& tmp, int pad) {
-  const int w = src.cols - 2 * pad, h = src.rows - 2 * pad;
+// A transposed padded image of `rows` x `cols` in `store`, which has one more row, zero: the
+// tracker's column reads may run a few elements past the last row's end.
+static cv::Mat& padded(cv::Mat& store, cv::Mat& view, int rows, int cols) {
+  store.create(rows + 1, cols, CV_32F);
+  std::fill_n(store.ptr<float>(rows), cols, 0.f);
+  view = store.rowRange(0, rows);
+  return view;
+}
+
+// 5-tap binomial blur and decimation by 2 from the inside of `src` into the inside of `dst`,
+// both transposed (row = image column): along the image rows first, then along its columns,
+// each output the same sum as in the upright image
+static void pyr_down(const cv::Mat& src, cv::Mat& store, cv::Mat& dst, cv::Mat& tmp, int pad) {
+  const int w = src.rows - 2 * pad, h = src.cols - 2 * pad;  // the image's width and height
   const int dw = (w + 1) / 2, dh = (h + 1) / 2;
-  dst.create(dh + 2 * pad, dw + 2 * pad, CV_32F);
-  tmp.create(src.rows, dw, CV_32F);
+  padded(store, dst, dw + 2 * pad, dh + 2 * pad);
+  tmp.create(dw, src.cols, CV_32F);
   // the padding of src already mirrors the image, so the taps may reach into it
-  for (int y = 0; y < src.rows; ++y) {
-    const float* s = src.ptr<float>(y) + pad;
-    float* t = tmp.ptr<float>(y);
-    for (int x = 0; x < dw; ++x) {
-      const int c = 2 * x;
-      t[x] = (s[c - 2] + 4.f * s[c - 1] + 6.f * s[c] + 4.f * s[c + 1] + s[c + 2]) * (1.f / 16.f);
-    }
+  for (int x = 0; x < dw; ++x) {
+    const int c = 2 * x + pad;
+    const float* s0 = src.ptr<float>(c - 2);
+    const float* s1 = src.ptr<float>(c - 1);
+    const float* s2 = src.ptr<float>(c);
+    const float* s3 = src.ptr<float>(c + 1);
+    const float* s4 = src.ptr<float>(c + 2);
+    float* t = tmp.ptr<float>(x);
+    for (int y = 0; y < src.cols; ++y)
+      t[y] = (s0[y] + 4.f * s1[y] + 6.f * s2[y] + 4.f * s3[y] + s4[y]) * (1.f / 16.f);
   }
-  for (int y = 0; y < dh; ++y) {
-    const int c = 2 * y + pad;
-    const float* r0 = tmp.ptr<float>(c - 2);
-    const float* r1 = tmp.ptr<float>(c - 1);
-    const float* r2 = tmp.ptr<float>(c);
-    const float* r3 = tmp.ptr<float>(c + 1);
-    const float* r4 = tmp.ptr<float>(c + 2);
-    float* d = dst.ptr<float>(y + pad) + pad;
-    for (int x = 0; x < dw; ++x)
-      d[x] = (r0[x] + 4.f * r1[x] + 6.f * r2[x] + 4.f * r3[x] + r4[x]) * (1.f / 16.f);
+  for (int x = 0; x < dw; ++x) {
+    const float* t = tmp.ptr<float>(x) + pad;
+    float* d = dst.ptr<float>(x + pad) + pad;
+    for (int y = 0; y < dh; ++y) {
+      const int c = 2 * y;
+      d[y] = (t[c - 2] + 4.f * t[c - 1] + 6.f * t[c] + 4.f * t[c + 1] + t[c + 2]) * (1.f / 16.f);
+    }
   }
   fill_border(dst, pad);
 }
 
-// Scharr gradients in grey levels per pixel over the whole padded image; zero on its edge
-static void scharr(const cv::Mat& img, cv::Mat& gx, cv::Mat& gy) {
-  const int w = img.cols, h = img.rows;
-  gx.create(h, w, CV_32F);
-  gy.create(h, w, CV_32F);
+// Scharr gradients in grey levels per pixel over the whole padded, transposed image (element
+// [x][y] is pixel (x, y)); zero on its edge
+static void scharr(const cv::Mat& img, cv::Mat& gx_store, cv::Mat& gx, cv::Mat& gy_store,
+                   cv::Mat& gy) {
+  const int w = img.rows, h = img.cols;
+  padded(gx_store, gx, w, h);
+  padded(gy_store, gy, w, h);
   // (cv::Mat::setTo allocates a temporary: clear the edge by hand)
-  std::fill_n(gx.ptr<float>(0), w, 0.f);
-  std::fill_n(gy.ptr<float>(0), w, 0.f);
-  std::fill_n(gx.ptr<float>(h - 1), w, 0.f);
-  std::fill_n(gy.ptr<float>(h - 1), w, 0.f);
-  for (int y = 1; y < h - 1; ++y) {
-    const float* a = img.ptr<float>(y - 1);
-    const float* b = img.ptr<float>(y);
-    const float* c = img.ptr<float>(y + 1);
-    float* dx = gx.ptr<float>(y);
-    float* dy = gy.ptr<float>(y);
-    dx[0] = dy[0] = dx[w - 1] = dy[w - 1] = 0.f;
-    for (int x = 1; x < w - 1; ++x) {
-      dx[x] = (3.f * (a[x + 1] - a[x - 1]) + 10.f * (b[x + 1] - b[x - 1]) +
-               3.f * (c[x + 1] - c[x - 1])) *
+  std::fill_n(gx.ptr<float>(0), h, 0.f);
+  std::fill_n(gy.ptr<float>(0), h, 0.f);
+  std::fill_n(gx.ptr<float>(w - 1), h, 0.f);
+  std::fill_n(gy.ptr<float>(w - 1), h, 0.f);
+  for (int x = 1; x < w - 1; ++x) {
+    const float* a = img.ptr<float>(x - 1);
+    const float* b = img.ptr<float>(x);
+    const float* c = img.ptr<float>(x + 1);
+    float* dx = gx.ptr<float>(x);
+    float* dy = gy.ptr<float>(x);
+    dx[0] = dy[0] = dx[h - 1] = dy[h - 1] = 0.f;
+    for (int y = 1; y < h - 1; ++y) {
+      dx[y] = (3.f * (c[y - 1] - a[y - 1]) + 10.f * (c[y] - a[y]) + 3.f * (c[y + 1] - a[y + 1])) *
               (1.f / 32.f);
-      dy[x] = (3.f * (c[x - 1] - a[x - 1]) + 10.f * (c[x] - a[x]) + 3.f * (c[x + 1] - a[x + 1])) *
+      dy[y] = (3.f * (a[y + 1] - a[y - 1]) + 10.f * (b[y + 1] - b[y - 1]) +
+               3.f * (c[y + 1] - c[y - 1])) *
               (1.f / 32.f);
     }
   }
@@ -138,25 +155,68 @@ void Pyramid::build(const cv::Mat& gray8, int max_level) {
   int levels = 1;
   for (int s = std::min(gray8.cols, gray8.rows) / 2; levels <= max_level && s >= 16; s /= 2)
     ++levels;
-  img_.resize(levels);
-  gx_.resize(levels);
-  gy_.resize(levels);
+  for (std::vector<cv::Mat>* v : {&img_, &gx_, &gy_, &img_store_, &gx_store_, &gy_store_, &tmp_})
+    v->resize(levels);
   size_.resize(levels);
-  tmp_.resize(levels);
   const int pad = kPad;
-  img_[0].create(gray8.rows + 2 * pad, gray8.cols + 2 * pad, CV_32F);
-  cv::Mat inside = img_[0](cv::Rect(pad, pad, gray8.cols, gray8.rows));
-  gray8.convertTo(inside, CV_32F);
+  cv::transpose(gray8, gray_t_);
+  padded(img_store_[0], img_[0], gray8.cols + 2 * pad, gray8.rows + 2 * pad);
+  cv::Mat inside = img_[0](cv::Rect(pad, pad, gray8.rows, gray8.cols));
+  gray_t_.convertTo(inside, CV_32F);
   fill_border(img_[0], pad);
   size_[0] = gray8.size();
   for (int l = 1; l < levels; ++l) {
-    pyr_down(img_[l - 1], img_[l], tmp_[l], pad);
-    size_[l] = cv::Size(img_[l].cols - 2 * pad, img_[l].rows - 2 * pad);
+    pyr_down(img_[l - 1], img_store_[l], img_[l], tmp_[l], pad);
+    size_[l] = cv::Size(img_[l].rows - 2 * pad, img_[l].cols - 2 * pad);
   }
-  for (int l = 0; l < levels; ++l) scharr(img_[l], gx_[l], gy_[l]);
+  for (int l = 0; l < levels; ++l) scharr(img_[l], gx_store_[l], gx_[l], gy_store_[l], gy_[l]);
 }
 
 PyramidLk::PyramidLk(const LkParams& params) : p_(params) {}
+
+namespace {
+
+using Lanes = PyramidLk::Lanes;
+using LaneBits = int32_t __attribute__((vector_size(16)));
+constexpr int kLanes = 4;
+constexpr int kMaxBlocks = (41 + kLanes - 1) / kLanes;  // the largest window, 41 px
+
+Lanes load(const float* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+Lanes lane_abs(Lanes v) {
+  return reinterpret_cast<Lanes>(reinterpret_cast<LaneBits>(v) & 0x7fffffff);
+}
+
+// the bilinear samples at rows y .. y + 3 of the column pair c0 (x) and c1 (x + 1) of a
+// transposed image: w00 I(y, x) + w01 I(y, x + 1) + w10 I(y + 1, x) + w11 I(y + 1, x + 1)
+Lanes sample(const Bilinear& b, const float* c0, const float* c1, int y) {
+  return b.w00 * load(c0 + y) + b.w01 * load(c1 + y) + b.w10 * load(c0 + y + 1) +
+         b.w11 * load(c1 + y + 1);
+}
+
+// the lanes' sums of the window's `side` rows, added in row order
+double total(const Lanes* s, int side) {
+  float lanes[kMaxBlocks * kLanes];
+  std::memcpy(lanes, s, sizeof(Lanes) * ((side + kLanes - 1) / kLanes));
+  double sum = 0;
+  for (int j = 0; j < side; ++j) sum += lanes[j];
+  return sum;
+}
+
+// f(std::integral_constant<int, v>) for the run-time value v in 1 .. N
+template <int N, class F>
+void with_constant(int v, F&& f) {
+  if constexpr (N > 1) {
+    if (v < N) return with_constant<N - 1>(v, f);
+  }
+  f(std::integral_constant<int, N>{});
+}
+
+}  // namespace
 
 void PyramidLk::track(const Pyramid& prev, const Pyramid& cur, const std::vector<cv::Point2f>& from,
                       std::vector<cv::Point2f>& to, std::vector<TrackStatus>& status,
@@ -171,121 +231,120 @@ void PyramidLk::track(const Pyramid& prev, const Pyramid& cur, const std::vector
   const int r = p_.window_px / 2;
   const int side = 2 * r + 1;
   const int area = side * side;
-  t_.resize(area);
-  tx_.resize(area);
-  ty_.resize(area);
+  // The window is held by column, four rows to a block of lanes: a window row's sums run in a
+  // lane of their own over the columns, in the order a row-by-row loop adds them, so that four
+  // rows are summed at once with the same roundings; the rows' sums are then added in row order
+  // (total). Lanes past the last row hold samples below the window and are never added.
+  const int block_count = (side + kLanes - 1) / kLanes;
+  t_.resize(side * block_count);
+  tx_.resize(side * block_count);
+  ty_.resize(side * block_count);
+  Lanes* const t = t_.data();
+  Lanes* const tx = tx_.data();
+  Lanes* const ty = ty_.data();
   const int top = prev.levels() - 1;
   const float eps2 = static_cast<float>(p_.epsilon_px * p_.epsilon_px);
 
-  for (size_t k = 0; k < n; ++k) {
-    // guess g (motion at the current level) starts as the initial guess scaled to the top
-    const float top_scale = 1.f / static_cast<float>(1 << top);
-    cv::Point2f g = (to[k] - from[k]) * top_scale;
-    TrackStatus st = TrackStatus::kOk;
-    float err = 0.f;
-    for (int level = top; level >= 0; --level) {
-      const float scale = 1.f / static_cast<float>(1 << level);
-      const cv::Mat& I = prev.image(level);
-      const cv::Mat& Ix = prev.grad_x(level);
-      const cv::Mat& Iy = prev.grad_y(level);
-      const cv::Mat& J = cur.image(level);
-      // positions in the padded images: the image starts at (pad, pad)
-      const int w = I.cols, h = I.rows;
-      const cv::Point2f p = from[k] * scale + cv::Point2f(pad, pad);
-      // the template window with bilinear weights that are the same for every sample
-      const Bilinear a(p);
-      const int px = a.x, py = a.y;
-      const bool fits = px - r >= 1 && py - r >= 1 && px + r + 2 < w && py + r + 2 < h;
-      if (!fits) {
-        if (level == 0) st = TrackStatus::kOutOfImage;
-        if (level > 0) g *= 2.f;
-        continue;
-      }
-      double gxx = 0, gxy = 0, gyy = 0;
-      for (int j = 0; j < side; ++j) {
-        const int row = py - r + j, col = px - r;
-        const float* i0 = I.ptr<float>(row) + col;
-        const float* i1 = I.ptr<float>(row + 1) + col;
-        const float* x0 = Ix.ptr<float>(row) + col;
-        const float* x1 = Ix.ptr<float>(row + 1) + col;
-        const float* y0 = Iy.ptr<float>(row) + col;
-        const float* y1 = Iy.ptr<float>(row + 1) + col;
-        float* t = &t_[j * side];
-        float* tx = &tx_[j * side];
-        float* ty = &ty_[j * side];
-        float sxx = 0, sxy = 0, syy = 0;
+  // the loops over a column's blocks unrolled, their sums held in registers
+  with_constant<kMaxBlocks>(block_count, [&](auto constant) {
+    constexpr int blocks = decltype(constant)::value;
+    for (size_t k = 0; k < n; ++k) {
+      // guess g (motion at the current level) starts as the initial guess scaled to the top
+      const float top_scale = 1.f / static_cast<float>(1 << top);
+      cv::Point2f g = (to[k] - from[k]) * top_scale;
+      TrackStatus st = TrackStatus::kOk;
+      float err = 0.f;
+      for (int level = top; level >= 0; --level) {
+        const float scale = 1.f / static_cast<float>(1 << level);
+        const cv::Mat& I = prev.image(level);
+        const cv::Mat& Ix = prev.grad_x(level);
+        const cv::Mat& Iy = prev.grad_y(level);
+        const cv::Mat& J = cur.image(level);
+        // positions in the padded images: the image starts at (pad, pad); the images are
+        // transposed, a row per image column
+        const int w = I.rows, h = I.cols;
+        const cv::Point2f p = from[k] * scale + cv::Point2f(pad, pad);
+        // the template window with bilinear weights that are the same for every sample
+        const Bilinear a(p);
+        const int px = a.x, py = a.y;
+        const bool fits = px - r >= 1 && py - r >= 1 && px + r + 2 < w && py + r + 2 < h;
+        if (!fits) {
+          if (level == 0) st = TrackStatus::kOutOfImage;
+          if (level > 0) g *= 2.f;
+          continue;
+        }
+        Lanes sxx[blocks] = {}, sxy[blocks] = {}, syy[blocks] = {};
         for (int i = 0; i < side; ++i) {
-          t[i] = a.at(i0, i1, i);
-          tx[i] = a.at(x0, x1, i);
-          ty[i] = a.at(y0, y1, i);
-          sxx += tx[i] * tx[i];
-          sxy += tx[i] * ty[i];
-          syy += ty[i] * ty[i];
-        }
-        gxx += sxx;
-        gxy += sxy;
-        gyy += syy;
-      }
-      const double det = gxx * gyy - gxy * gxy;
-      const double min_eig =
-          (0.5 * (gxx + gyy) - std::sqrt(0.25 * (gxx - gyy) * (gxx - gyy) + gxy * gxy)) / area;
-      if (min_eig < p_.min_eigen || det <= 0) {
-        if (level == 0) st = TrackStatus::kNoTexture;
-        if (level > 0) g *= 2.f;
-        continue;
-      }
-      const double inv_det = 1.0 / det;
-      cv::Point2f d(0.f, 0.f);
-      bool inside = true;
-      for (int it = 0; it < p_.max_iterations; ++it) {
-        const cv::Point2f q = p + g + d;
-        const Bilinear b(q);
-        const int qx = b.x, qy = b.y;
-        if (qx - r < 0 || qy - r < 0 || qx + r + 1 >= w || qy + r + 1 >= h) {
-          inside = false;
-          break;
-        }
-        double b1 = 0, b2 = 0, abs_sum = 0;
-        for (int j = 0; j < side; ++j) {
-          const float* j0 = J.ptr<float>(qy - r + j) + (qx - r);
-          const float* j1 = J.ptr<float>(qy - r + j + 1) + (qx - r);
-          const float* t = &t_[j * side];
-          const float* tx = &tx_[j * side];
-          const float* ty = &ty_[j * side];
-          float s1 = 0, s2 = 0, sa = 0;
-          for (int i = 0; i < side; ++i) {
-            const float e = t[i] - b.at(j0, j1, i);
-            s1 += tx[i] * e;
-            s2 += ty[i] * e;
-            sa += std::fabs(e);
+          const int x = px - r + i;
+          const float *i0 = I.ptr<float>(x), *i1 = I.ptr<float>(x + 1);
+          const float *x0 = Ix.ptr<float>(x), *x1 = Ix.ptr<float>(x + 1);
+          const float *y0 = Iy.ptr<float>(x), *y1 = Iy.ptr<float>(x + 1);
+          for (int q = 0; q < blocks; ++q) {
+            const int y = py - r + kLanes * q, e = i * blocks + q;
+            t[e] = sample(a, i0, i1, y);
+            tx[e] = sample(a, x0, x1, y);
+            ty[e] = sample(a, y0, y1, y);
+            sxx[q] += tx[e] * tx[e];
+            sxy[q] += tx[e] * ty[e];
+            syy[q] += ty[e] * ty[e];
           }
-          b1 += s1;
-          b2 += s2;
-          abs_sum += sa;
         }
-        err = static_cast<float>(abs_sum / area);
-        const cv::Point2f delta(static_cast<float>((gyy * b1 - gxy * b2) * inv_det),
-                                static_cast<float>((gxx * b2 - gxy * b1) * inv_det));
-        d += delta;
-        if (delta.x * delta.x + delta.y * delta.y < eps2) break;
+        const double gxx = total(sxx, side), gxy = total(sxy, side), gyy = total(syy, side);
+        const double det = gxx * gyy - gxy * gxy;
+        const double min_eig =
+            (0.5 * (gxx + gyy) - std::sqrt(0.25 * (gxx - gyy) * (gxx - gyy) + gxy * gxy)) / area;
+        if (min_eig < p_.min_eigen || det <= 0) {
+          if (level == 0) st = TrackStatus::kNoTexture;
+          if (level > 0) g *= 2.f;
+          continue;
+        }
+        const double inv_det = 1.0 / det;
+        cv::Point2f d(0.f, 0.f);
+        bool inside = true;
+        for (int it = 0; it < p_.max_iterations; ++it) {
+          const cv::Point2f q = p + g + d;
+          const Bilinear b(q);
+          const int qx = b.x, qy = b.y;
+          if (qx - r < 0 || qy - r < 0 || qx + r + 1 >= w || qy + r + 1 >= h) {
+            inside = false;
+            break;
+          }
+          Lanes s1[blocks] = {}, s2[blocks] = {}, sa[blocks] = {};
+          for (int i = 0; i < side; ++i) {
+            const float *j0 = J.ptr<float>(qx - r + i), *j1 = J.ptr<float>(qx - r + i + 1);
+            for (int c = 0; c < blocks; ++c) {
+              const int e = i * blocks + c;
+              const Lanes res = t[e] - sample(b, j0, j1, qy - r + kLanes * c);
+              s1[c] += tx[e] * res;
+              s2[c] += ty[e] * res;
+              sa[c] += lane_abs(res);
+            }
+          }
+          const double b1 = total(s1, side), b2 = total(s2, side);
+          err = static_cast<float>(total(sa, side) / area);
+          const cv::Point2f delta(static_cast<float>((gyy * b1 - gxy * b2) * inv_det),
+                                  static_cast<float>((gxx * b2 - gxy * b1) * inv_det));
+          d += delta;
+          if (delta.x * delta.x + delta.y * delta.y < eps2) break;
+        }
+        if (!inside) {
+          if (level == 0) st = TrackStatus::kOutOfImage;
+          if (level > 0) g *= 2.f;
+          continue;
+        }
+        g = level > 0 ? (g + d) * 2.f : g + d;
       }
-      if (!inside) {
-        if (level == 0) st = TrackStatus::kOutOfImage;
-        if (level > 0) g *= 2.f;
-        continue;
-      }
-      g = level > 0 ? (g + d) * 2.f : g + d;
+      to[k] = from[k] + g;
+      const cv::Size full = cur.size(0);
+      if (st == TrackStatus::kOk &&
+          (to[k].x < 0 || to[k].y < 0 || to[k].x > full.width - 1 || to[k].y > full.height - 1))
+        st = TrackStatus::kOutOfImage;
+      if (st == TrackStatus::kOk && err > static_cast<float>(p_.max_error))
+        st = TrackStatus::kHighError;
+      status[k] = st;
+      error[k] = err;
     }
-    to[k] = from[k] + g;
-    const cv::Size full = cur.size(0);
-    if (st == TrackStatus::kOk &&
-        (to[k].x < 0 || to[k].y < 0 || to[k].x > full.width - 1 || to[k].y > full.height - 1))
-      st = TrackStatus::kOutOfImage;
-    if (st == TrackStatus::kOk && err > static_cast<float>(p_.max_error))
-      st = TrackStatus::kHighError;
-    status[k] = st;
-    error[k] = err;
-  }
+  });
 }
 
 }  // namespace roverloop::nav

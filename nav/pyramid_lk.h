@@ -43,25 +43,30 @@ void visit_fields(LkParams& p, V& v) {
 void check(const LkParams& p, const std::string& prefix = "lk");
 void check_rules(const LkParams& p, const std::string& prefix);
 
-// An image pyramid with Scharr gradients at every level. Every level is stored with a
-// mirrored border of kPad pixels, so windows near the edge need no special case; pixel (x, y)
-// of a level is element (x + kPad, y + kPad) of its images. build() reuses its buffers.
+// An image pyramid with Scharr gradients at every level. Every level is stored transposed, a
+// row per image column (the tracker reads window columns as contiguous runs), with a mirrored
+// border of kPad pixels, so windows near the edge need no special case: pixel (x, y) of a level
+// is element (row x + kPad, column y + kPad) of its images. build() reuses its buffers.
 class Pyramid {
  public:
   static constexpr int kPad = 24;  // > half of the largest window (41 px)
 
   void build(const cv::Mat& gray8, int max_level);
   int levels() const { return static_cast<int>(img_.size()); }
-  const cv::Mat& image(int level) const { return img_[level]; }  // padded, float grey
+  const cv::Mat& image(int level) const { return img_[level]; }  // padded, transposed, float grey
   const cv::Mat& grad_x(int level) const { return gx_[level]; }
   const cv::Mat& grad_y(int level) const { return gy_[level]; }
   cv::Size size(int level) const { return size_[level]; }  // without the padding
   bool empty() const { return img_.empty(); }
 
  private:
-  std::vector<cv::Mat> img_, gx_, gy_;
+  std::vector<cv::Mat> img_, gx_, gy_;  // views of the stores without their last row
+  // the images with one more row, of zeros: the tracker reads up to a few elements past a
+  // window column, which runs past the end of the last row for a window at the bottom right
+  std::vector<cv::Mat> img_store_, gx_store_, gy_store_;
   std::vector<cv::Size> size_;
   std::vector<cv::Mat> tmp_;  // per level, so that no buffer changes size
+  cv::Mat gray_t_;            // the input, transposed
 };
 
 enum class TrackStatus : unsigned char { kOk = 0, kOutOfImage, kNoTexture, kHighError };
@@ -81,9 +86,12 @@ class PyramidLk {
 
   const LkParams& params() const { return p_; }
 
+  // four floats, four rows of a window column, each computed as a scalar would be
+  using Lanes = float __attribute__((vector_size(16)));
+
  private:
   LkParams p_;
-  std::vector<float> t_, tx_, ty_;  // template window and its gradients
+  std::vector<Lanes> t_, tx_, ty_;  // template window and its gradients, by column
 };
 
 }  // namespace roverloop::nav

@@ -109,7 +109,7 @@ TEST(Pyramid, BorderIsReflect101ForImagesOneToThreePixelsAcross) {
     cv::copyMakeBorder(gray, expected, Pyramid::kPad, Pyramid::kPad, Pyramid::kPad, Pyramid::kPad,
                        cv::BORDER_REFLECT_101);
     expected.convertTo(expected, CV_32F);
-    EXPECT_EQ(cv::norm(p.image(0), expected, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(p.image(0), expected.t(), cv::NORM_INF), 0.0);  // stored transposed
   }
 }
 
