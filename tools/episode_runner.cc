@@ -24,7 +24,11 @@ Job episode_job(const EpisodeSpec& e) {
   j.argv.insert(j.argv.end(), {self_path(), "run", e.scenario, "-q", "--out", e.dir.string()});
   if (!e.video) j.argv.push_back("--no-video");
   if (e.score) j.argv.push_back("--score");
-  if (!e.bake_cache.empty()) j.argv.insert(j.argv.end(), {"--bake-cache", e.bake_cache.string()});
+  // a batch shares baked light through its own folder or not at all (not the user's cache)
+  if (e.bake_cache.empty())
+    j.argv.push_back("--no-bake-cache");
+  else
+    j.argv.insert(j.argv.end(), {"--bake-cache", e.bake_cache.string()});
   for (const std::string& s : e.set) j.argv.insert(j.argv.end(), {"--set", s});
   if (e.launcher.empty()) j.in_process = self_main();  // a launcher is a program to exec
   j.stdout_path = (e.dir / "stdout.txt").string();

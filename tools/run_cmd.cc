@@ -39,7 +39,8 @@ struct RunOptions {
   bool dump_config = false;
   bool quiet = false;
   bool score = false;
-  std::string bake_cache;  // folder of baked light shared by episodes of the same world
+  std::string bake_cache;      // folder of baked light shared by episodes of the same world
+  bool no_bake_cache = false;  // bake the light afresh, keep nothing
 };
 
 // The scorecard's marks over the overlay: wrong vectors red, a false trigger named.
@@ -163,6 +164,14 @@ void print_result(const sim::EpisodeResult& res, const sim::Scenario& sc,
               video ? " overlay.mp4" : "");
 }
 
+// The user's cache of baked light, shared by the runs of one world: $XDG_CACHE_HOME/roverloop/bake
+// or ~/.cache/roverloop/bake (as Mesa keeps its shader cache); none without a home folder.
+fs::path user_bake_cache() {
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return fs::path(x) / "roverloop/bake";
+  if (const char* h = std::getenv("HOME"); h && *h) return fs::path(h) / ".cache/roverloop/bake";
+  return {};
+}
+
 // `out_dir` is set once the output folder exists (so that an error after it marks it failed).
 int run_run(const RunOptions& o, std::string& out_dir) {
   const sim::Scenario sc = load_scenario(o.scenario, o.set, true);
@@ -171,7 +180,10 @@ int run_run(const RunOptions& o, std::string& out_dir) {
     return 0;
   }
   const std::string out = prepare_output(o, sc);
-  if (!o.bake_cache.empty()) sim::Renderer::use_bake_cache(o.bake_cache);
+  const fs::path cache = o.no_bake_cache        ? fs::path()
+                         : o.bake_cache.empty() ? user_bake_cache()
+                                                : fs::path(o.bake_cache);
+  if (!cache.empty()) sim::Renderer::use_bake_cache(cache);
   const fs::path dir(out);
   out_dir = out;
   install_stop_handlers();  // SIGINT, SIGTERM: the episode ends after the frame under way
@@ -244,9 +256,14 @@ void add_run_command(CLI::App& app, int& exit_code) {
   c->add_flag("--score", o->score,
               "judge each perception stage against the renderer's ground truth (summary.json "
               "score, perception.jsonl, overlay marks)");
-  c->add_option("--bake-cache", o->bake_cache,
-                "folder where episodes of the same world and sun share the camera's baked light "
-                "(`sweep` passes its own; the light is the same bit for bit)");
+  CLI::Option* cache =
+      c->add_option("--bake-cache", o->bake_cache,
+                    "folder where episodes of the same world and sun share the camera's baked "
+                    "light, the same bit for bit (default ~/.cache/roverloop/bake, or under "
+                    "$XDG_CACHE_HOME; `sweep` passes its own)");
+  c->add_flag("--no-bake-cache", o->no_bake_cache,
+              "bake the camera's light afresh and keep nothing (the frames are the same)")
+      ->excludes(cache);
   c->callback([o, &exit_code] {
     std::string out_dir;
     try {

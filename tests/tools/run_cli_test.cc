@@ -67,6 +67,39 @@ TEST(RunCli, WritesTheEpisodeFilesAndExitsZeroWhateverTheOutcome) {
   EXPECT_EQ(static_cast<int>(video.get(cv::CAP_PROP_FRAME_COUNT)), frames);
 }
 
+// The runs of one world share its baked light through the user's cache (here XDG_CACHE_HOME):
+// the second loads it and drives exactly as the first; --no-bake-cache bakes and keeps nothing.
+TEST(RunCli, RunsOfOneWorldShareTheBakedLightThroughTheUsersCache) {
+  const fs::path d = fresh_dir("bake");
+  setenv("XDG_CACHE_HOME", (d / "cache").c_str(), 1);
+  auto episode = [&](const std::string& name, const std::string& flags) {
+    auto [st, text] = run("run " + kScenarios + "open_plain.yaml --set limits.max_time_s=1 " +
+                          "--no-video -q " + flags + " --out " + (d / name).string());
+    EXPECT_EQ(st, 0) << text;
+    std::ifstream in(d / name / "summary.json");
+    return nlohmann::json::parse(in)["timing"]["light_cached"].get<bool>();
+  };
+  const bool first = episode("first", "");
+  const bool second = episode("second", "");
+  const bool fresh = episode("fresh", "--no-bake-cache");
+  unsetenv("XDG_CACHE_HOME");
+  EXPECT_FALSE(first);
+  EXPECT_TRUE(second);
+  EXPECT_FALSE(fresh);
+  EXPECT_EQ(std::distance(fs::directory_iterator(d / "cache" / "roverloop" / "bake"),
+                          fs::directory_iterator()),
+            1);
+  std::ifstream a(d / "first" / "trajectory.csv"), b(d / "second" / "trajectory.csv");
+  const std::string ta((std::istreambuf_iterator<char>(a)), {}),
+      tb((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_FALSE(ta.empty());
+  EXPECT_EQ(ta, tb);
+  EXPECT_NE(run("run " + kScenarios + "open_plain.yaml --no-bake-cache --bake-cache " +
+                (d / "x").string() + " --dump-config")
+                .first,
+            0);
+}
+
 TEST(RunCli, BadInputIsOneClearErrorAndExitTwo) {
   const fs::path dir = fresh_dir("bad");
   {
