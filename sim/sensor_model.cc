@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <type_traits>
 
 #include "sim/random.h"
 
@@ -48,6 +49,14 @@ void SensorModel::expose(const T* colour, int channels, CameraImage& out) {
   const uint64_t key = noise_();
   const float* table = normal_table_.data();
   const float* sigma = sigma_of_level_.data();
+  // an 8-bit input has 256 values: its exposed level and noise sigma are looked up, each the
+  // value the per-pixel arithmetic gives
+  float exposed[256], sigma_of_input[256];
+  if constexpr (std::is_same_v<T, unsigned char>)
+    for (int s = 0; s < 256; ++s) {
+      exposed[s] = static_cast<float>(s) * gain;
+      sigma_of_input[s] = sigma[std::clamp(static_cast<int>(exposed[s]), 0, 255)];
+    }
   for (int r = 0; r < h; ++r) {
     const T* src = colour + static_cast<size_t>(r) * w * channels;
     unsigned char* dst = out.rgb.ptr<unsigned char>(r);
@@ -56,10 +65,16 @@ void SensorModel::expose(const T* colour, int channels, CameraImage& out) {
       uint64_t bits = noisy ? splitmix64(key + static_cast<uint64_t>(r) * w + c) : 0;
       int q[3];
       for (int k = 0; k < 3; ++k) {
-        float v = static_cast<float>(src[channels * c + k]) * gain;
+        float v, sd;
+        if constexpr (std::is_same_v<T, unsigned char>) {
+          v = exposed[src[channels * c + k]];
+          sd = sigma_of_input[src[channels * c + k]];
+        } else {
+          v = static_cast<float>(src[channels * c + k]) * gain;
+          sd = sigma[std::clamp(static_cast<int>(v), 0, 255)];
+        }
         if (noisy) {
-          const int level = std::clamp(static_cast<int>(v), 0, 255);
-          v += sigma[level] * table[bits & 0xfff];
+          v += sd * table[bits & 0xfff];
           bits >>= 12;
         }
         q[k] = static_cast<int>(std::clamp(v, 0.f, 255.f) + 0.5f);
