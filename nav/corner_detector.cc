@@ -1,5 +1,7 @@
 #include "nav/corner_detector.h"
 
+#include <xmmintrin.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -67,12 +69,19 @@ void CornerDetector::gradient_products(const cv::Mat& gray) {
 }
 
 // The smaller eigenvalue of the structure tensor summed over the window, at every pixel. Box
-// sums: running column sums down the image, a running row sum across.
+// sums: running column sums down the image, a running row sum across. The running row sums of
+// four rows at a time go in the four lanes of a vector, each lane adding and subtracting the
+// columns in the order a row by itself would, so that every sum is rounded as in a row loop.
 void CornerDetector::min_eigenvalues(int w, int h) {
   const int r = p_.window_px / 2;
+  constexpr int kLanes = 4;
   col_xx_.assign(w, 0.f);
   col_xy_.assign(w, 0.f);
   col_yy_.assign(w, 0.f);
+  // the column sums of four rows, interleaved: element x * 4 + lane
+  lanes_xx_.assign(static_cast<size_t>(w) * kLanes, 0.f);
+  lanes_xy_.assign(static_cast<size_t>(w) * kLanes, 0.f);
+  lanes_yy_.assign(static_cast<size_t>(w) * kLanes, 0.f);
   for (int y = 0; y < 2 * r; ++y) {
     for (int x = 0; x < w; ++x) {
       col_xx_[x] += ixx_.at<float>(y, x);
@@ -81,41 +90,60 @@ void CornerDetector::min_eigenvalues(int w, int h) {
     }
   }
   for (int y = 0; y < h; ++y) std::fill(eig_.ptr<float>(y), eig_.ptr<float>(y) + w, 0.f);
-  for (int y = r; y < h - r; ++y) {
-    const float* axx = ixx_.ptr<float>(y + r);
-    const float* axy = ixy_.ptr<float>(y + r);
-    const float* ayy = iyy_.ptr<float>(y + r);
-    for (int x = 0; x < w; ++x) {
-      col_xx_[x] += axx[x];
-      col_xy_[x] += axy[x];
-      col_yy_[x] += ayy[x];
+  const __m128 half = _mm_set1_ps(0.5f);
+  for (int y0 = r; y0 < h - r; y0 += kLanes) {
+    const int rows = std::min(kLanes, h - r - y0);
+    for (int l = 0; l < rows; ++l) {
+      const int y = y0 + l;
+      const float* axx = ixx_.ptr<float>(y + r);
+      const float* axy = ixy_.ptr<float>(y + r);
+      const float* ayy = iyy_.ptr<float>(y + r);
+      for (int x = 0; x < w; ++x) {
+        col_xx_[x] += axx[x];
+        col_xy_[x] += axy[x];
+        col_yy_[x] += ayy[x];
+      }
+      for (int x = 0; x < w; ++x) {
+        lanes_xx_[x * kLanes + l] = col_xx_[x];
+        lanes_xy_[x * kLanes + l] = col_xy_[x];
+        lanes_yy_[x * kLanes + l] = col_yy_[x];
+      }
+      const float* rxx = ixx_.ptr<float>(y - r);
+      const float* rxy = ixy_.ptr<float>(y - r);
+      const float* ryy = iyy_.ptr<float>(y - r);
+      for (int x = 0; x < w; ++x) {
+        col_xx_[x] -= rxx[x];
+        col_xy_[x] -= rxy[x];
+        col_yy_[x] -= ryy[x];
+      }
     }
-    float sxx = 0.f, sxy = 0.f, syy = 0.f;
+    // lanes past the last row hold the previous block's sums and are not stored
+    const float* cxx = lanes_xx_.data();
+    const float* cxy = lanes_xy_.data();
+    const float* cyy = lanes_yy_.data();
+    __m128 sxx = _mm_setzero_ps(), sxy = _mm_setzero_ps(), syy = _mm_setzero_ps();
     for (int x = 0; x < 2 * r; ++x) {
-      sxx += col_xx_[x];
-      sxy += col_xy_[x];
-      syy += col_yy_[x];
+      sxx = _mm_add_ps(sxx, _mm_loadu_ps(cxx + x * kLanes));
+      sxy = _mm_add_ps(sxy, _mm_loadu_ps(cxy + x * kLanes));
+      syy = _mm_add_ps(syy, _mm_loadu_ps(cyy + x * kLanes));
     }
-    float* e = eig_.ptr<float>(y);
+    float* e[kLanes];
+    for (int l = 0; l < kLanes; ++l) e[l] = eig_.ptr<float>(y0 + std::min(l, rows - 1));
     for (int x = r; x < w - r; ++x) {
-      sxx += col_xx_[x + r];
-      sxy += col_xy_[x + r];
-      syy += col_yy_[x + r];
+      sxx = _mm_add_ps(sxx, _mm_loadu_ps(cxx + (x + r) * kLanes));
+      sxy = _mm_add_ps(sxy, _mm_loadu_ps(cxy + (x + r) * kLanes));
+      syy = _mm_add_ps(syy, _mm_loadu_ps(cyy + (x + r) * kLanes));
       // smaller root of det(M - lambda I) = 0
-      const float half_tr = 0.5f * (sxx + syy);
-      const float half_diff = 0.5f * (sxx - syy);
-      e[x] = half_tr - std::sqrt(half_diff * half_diff + sxy * sxy);
-      sxx -= col_xx_[x - r];
-      sxy -= col_xy_[x - r];
-      syy -= col_yy_[x - r];
-    }
-    const float* rxx = ixx_.ptr<float>(y - r);
-    const float* rxy = ixy_.ptr<float>(y - r);
-    const float* ryy = iyy_.ptr<float>(y - r);
-    for (int x = 0; x < w; ++x) {
-      col_xx_[x] -= rxx[x];
-      col_xy_[x] -= rxy[x];
-      col_yy_[x] -= ryy[x];
+      const __m128 half_tr = _mm_mul_ps(half, _mm_add_ps(sxx, syy));
+      const __m128 half_diff = _mm_mul_ps(half, _mm_sub_ps(sxx, syy));
+      const __m128 root =
+          _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(half_diff, half_diff), _mm_mul_ps(sxy, sxy)));
+      alignas(16) float v[kLanes];
+      _mm_store_ps(v, _mm_sub_ps(half_tr, root));
+      for (int l = rows - 1; l >= 0; --l) e[l][x] = v[l];
+      sxx = _mm_sub_ps(sxx, _mm_loadu_ps(cxx + (x - r) * kLanes));
+      sxy = _mm_sub_ps(sxy, _mm_loadu_ps(cxy + (x - r) * kLanes));
+      syy = _mm_sub_ps(syy, _mm_loadu_ps(cyy + (x - r) * kLanes));
     }
   }
 }

@@ -74,9 +74,10 @@ class CornerDetector {
   void min_eigenvalues(int w, int h);           // eig_ from them
 
   CornerParams p_;
-  cv::Mat ixx_, ixy_, iyy_;                      // gradient products (CV_32F)
-  cv::Mat eig_;                                  // min eigenvalue map (CV_32F)
-  std::vector<float> col_xx_, col_xy_, col_yy_;  // running column sums
+  cv::Mat ixx_, ixy_, iyy_;                            // gradient products (CV_32F)
+  cv::Mat eig_;                                        // min eigenvalue map (CV_32F)
+  std::vector<float> col_xx_, col_xy_, col_yy_;        // running column sums
+  std::vector<float> lanes_xx_, lanes_xy_, lanes_yy_;  // those of four rows, interleaved
   struct Candidate {
     float value;
     int index;
