@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 #include "tools/synthetic.h"
@@ -74,6 +75,78 @@ TEST(CornerDetector, MatchesOpenCvsMinEigenvalueMap) {
   b -= mb;
   const double corr = a.dot(b) / std::sqrt(a.dot(a) * b.dot(b));
   EXPECT_GT(corr, 0.999);
+}
+
+// The response as plain loops: Sobel products, running column sums down the image and a running
+// row sum across each row. The detector sums four rows at once in vector lanes, each with these
+// roundings, so its map is this one bit for bit (for heights that leave 1 to 4 rows in the last
+// block of four).
+TEST(CornerDetector, ResponseIsThatOfRowByRowSumsBitForBit) {
+  for (const int height : {90, 91, 92, 93}) {
+    for (const int window : {3, 5, 7}) {
+      SCOPED_TRACE(std::to_string(height) + " rows, window " + std::to_string(window));
+      const cv::Mat img = synth::texture({120, height}, 5);
+      CornerParams p;
+      p.window_px = window;
+      CornerDetector det(p);
+      CornerResult res;
+      det.detect(img, res);
+      const int w = img.cols, h = img.rows, r = window / 2;
+      cv::Mat xx(h, w, CV_32F, 0.f), xy(h, w, CV_32F, 0.f), yy(h, w, CV_32F, 0.f);
+      constexpr float k = 1.f / (8.f * 255.f);
+      for (int y = 1; y < h - 1; ++y)
+        for (int x = 1; x < w - 1; ++x) {
+          auto at = [&](int dy, int dx) { return static_cast<int>(img.at<uchar>(y + dy, x + dx)); };
+          const int gx =
+              (at(-1, 1) - at(-1, -1)) + 2 * (at(0, 1) - at(0, -1)) + (at(1, 1) - at(1, -1));
+          const int gy =
+              (at(1, -1) - at(-1, -1)) + 2 * (at(1, 0) - at(-1, 0)) + (at(1, 1) - at(-1, 1));
+          const float fx = static_cast<float>(gx) * k, fy = static_cast<float>(gy) * k;
+          xx.at<float>(y, x) = fx * fx;
+          xy.at<float>(y, x) = fx * fy;
+          yy.at<float>(y, x) = fy * fy;
+        }
+      std::vector<float> cxx(w, 0.f), cxy(w, 0.f), cyy(w, 0.f);
+      for (int y = 0; y < 2 * r; ++y)
+        for (int x = 0; x < w; ++x) {
+          cxx[x] += xx.at<float>(y, x);
+          cxy[x] += xy.at<float>(y, x);
+          cyy[x] += yy.at<float>(y, x);
+        }
+      cv::Mat eig(h, w, CV_32F, 0.f);
+      for (int y = r; y < h - r; ++y) {
+        for (int x = 0; x < w; ++x) {
+          cxx[x] += xx.at<float>(y + r, x);
+          cxy[x] += xy.at<float>(y + r, x);
+          cyy[x] += yy.at<float>(y + r, x);
+        }
+        float sxx = 0.f, sxy = 0.f, syy = 0.f;
+        for (int x = 0; x < 2 * r; ++x) {
+          sxx += cxx[x];
+          sxy += cxy[x];
+          syy += cyy[x];
+        }
+        for (int x = r; x < w - r; ++x) {
+          sxx += cxx[x + r];
+          sxy += cxy[x + r];
+          syy += cyy[x + r];
+          const float half_tr = 0.5f * (sxx + syy), half_diff = 0.5f * (sxx - syy);
+          eig.at<float>(y, x) = half_tr - std::sqrt(half_diff * half_diff + sxy * sxy);
+          sxx -= cxx[x - r];
+          sxy -= cxy[x - r];
+          syy -= cyy[x - r];
+        }
+        for (int x = 0; x < w; ++x) {
+          cxx[x] -= xx.at<float>(y - r, x);
+          cxy[x] -= xy.at<float>(y - r, x);
+          cyy[x] -= yy.at<float>(y - r, x);
+        }
+      }
+      // equal as bits (NORM_INF of the difference would forgive a rounding)
+      ASSERT_EQ(det.response().size(), eig.size());
+      EXPECT_EQ(std::memcmp(det.response().data, eig.data, eig.total() * sizeof(float)), 0);
+    }
+  }
 }
 
 TEST(CornerDetector, UniformAndBlackImagesGiveNoCorners) {
