@@ -22,10 +22,6 @@ struct Bilinear {
     w10 = (1 - ax) * ay;
     w11 = ax * ay;
   }
-  // the sample at column i of the rows r0 (y) and r1 (y + 1)
-  float at(const float* r0, const float* r1, int i) const {
-    return w00 * r0[i] + w01 * r0[i + 1] + w10 * r1[i] + w11 * r1[i + 1];
-  }
 };
 
 }  // namespace

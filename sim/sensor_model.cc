@@ -17,6 +17,11 @@ SensorModel::SensorModel(const CameraParams& p, uint64_t seed) : p_(p), noise_(s
     sigma_of_level_.push_back(static_cast<float>(
         std::sqrt(p.read_noise_grey * p.read_noise_grey +
                   (p.electrons_per_grey > 0 ? level / p.electrons_per_grey : 0.0))));
+  for (int s = 0; s < 256; ++s) {
+    exposed_of_input_.push_back(static_cast<float>(s) * static_cast<float>(p.gain));
+    sigma_of_input_.push_back(
+        sigma_of_level_[std::clamp(static_cast<int>(exposed_of_input_.back()), 0, 255)]);
+  }
 }
 
 cv::Mat SensorModel::lens(const cv::Mat& colour) {
@@ -49,14 +54,8 @@ void SensorModel::expose(const T* colour, int channels, CameraImage& out) {
   const uint64_t key = noise_();
   const float* table = normal_table_.data();
   const float* sigma = sigma_of_level_.data();
-  // an 8-bit input has 256 values: its exposed level and noise sigma are looked up, each the
-  // value the per-pixel arithmetic gives
-  float exposed[256], sigma_of_input[256];
-  if constexpr (std::is_same_v<T, unsigned char>)
-    for (int s = 0; s < 256; ++s) {
-      exposed[s] = static_cast<float>(s) * gain;
-      sigma_of_input[s] = sigma[std::clamp(static_cast<int>(exposed[s]), 0, 255)];
-    }
+  const float* exposed = exposed_of_input_.data();  // (an 8-bit input's)
+  const float* sigma_of_input = sigma_of_input_.data();
   for (int r = 0; r < h; ++r) {
     const T* src = colour + static_cast<size_t>(r) * w * channels;
     unsigned char* dst = out.rgb.ptr<unsigned char>(r);

@@ -39,7 +39,10 @@ class SensorModel {
   std::mt19937_64 noise_;
   std::vector<float> normal_table_;    // 4096 standard normal draws (16 KB: in the L1 cache)
   std::vector<float> sigma_of_level_;  // noise sigma (grey) by signal level 0..255
-  cv::Mat blurred_;                    // colour after the lens blur
+  // an 8-bit input's exposed level (times the gain) and its noise sigma, by input value 0..255:
+  // the values the per-pixel arithmetic of a float input gives
+  std::vector<float> exposed_of_input_, sigma_of_input_;
+  cv::Mat blurred_;  // colour after the lens blur
 };
 
 }  // namespace roverloop::sim

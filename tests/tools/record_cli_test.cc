@@ -19,6 +19,7 @@
 
 namespace fs = std::filesystem;
 using roverloop::testing_cli::run;
+using roverloop::testing_cli::slurp;
 
 namespace {
 
@@ -221,11 +222,6 @@ TEST(RecordCli, VaryAndSeedsWriteOneSequencePerCombinationWithAnIndex) {
   EXPECT_FALSE(fs::exists(bad));
 }
 
-std::string bytes_of(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
-}
-
 // The video is as deterministic as the frames. The H.264 encoder reads heap memory it has not
 // written, so the two recordings run with different glibc fill bytes (MALLOC_PERTURB_): the
 // stream may not depend on what the heap held before.
@@ -240,7 +236,7 @@ TEST(RecordCli, TwoIdenticalRecordingsWriteTheSameVideoBytes) {
     auto [st, out] = run("record " + kScenarios + "rock_ahead.yaml --frames 8 --out " + d.string());
     unsetenv("MALLOC_PERTURB_");
     ASSERT_EQ(st, 0) << out;
-    video[i] = bytes_of(d / "video.mp4");
+    video[i] = slurp(d / "video.mp4");
   }
   ASSERT_GT(video[0].size(), 1000u);
   EXPECT_TRUE(video[0] == video[1]) << "the video depends on the heap's earlier contents";

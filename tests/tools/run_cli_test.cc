@@ -13,6 +13,7 @@
 
 namespace fs = std::filesystem;
 using roverloop::testing_cli::run;
+using roverloop::testing_cli::slurp;
 
 namespace {
 
@@ -89,11 +90,9 @@ TEST(RunCli, RunsOfOneWorldShareTheBakedLightThroughTheUsersCache) {
   EXPECT_EQ(std::distance(fs::directory_iterator(d / "cache" / "roverloop" / "bake"),
                           fs::directory_iterator()),
             1);
-  std::ifstream a(d / "first" / "trajectory.csv"), b(d / "second" / "trajectory.csv");
-  const std::string ta((std::istreambuf_iterator<char>(a)), {}),
-      tb((std::istreambuf_iterator<char>(b)), {});
-  EXPECT_FALSE(ta.empty());
-  EXPECT_EQ(ta, tb);
+  const std::string trajectory = slurp(d / "first" / "trajectory.csv");
+  EXPECT_FALSE(trajectory.empty());
+  EXPECT_EQ(trajectory, slurp(d / "second" / "trajectory.csv"));
   EXPECT_NE(run("run " + kScenarios + "open_plain.yaml --no-bake-cache --bake-cache " +
                 (d / "x").string() + " --dump-config")
                 .first,
@@ -147,8 +146,7 @@ TEST(RegressCli, AnOutcomeThatDiffersFromItsExpectationFailsTheSuite) {
                         (dir / "out").string() + " --junit " + junit.string());
   EXPECT_EQ(st, 1) << text;
   EXPECT_NE(text.find("2 scenarios, 1 failed"), std::string::npos) << text;
-  std::ifstream x(junit);
-  const std::string xml((std::istreambuf_iterator<char>(x)), {});
+  const std::string xml = slurp(junit);
   EXPECT_NE(xml.find("tests=\"2\" failures=\"1\""), std::string::npos) << xml;
   EXPECT_NE(xml.find("expected success, measured timeout"), std::string::npos) << xml;
   std::ifstream j(dir / "out" / "regress.json");
@@ -228,8 +226,7 @@ TEST(RegressCli, TheHtmlReportLoadsInABrowserShowsEveryScenarioAndItsLinksResolv
                                    page.string() + " > " + dom_file + " 2>/dev/null")
                                       .c_str());
   ASSERT_EQ(browser, 0) << "headless chromium (./setup.sh installs it) did not load " << page;
-  std::ifstream in(dom_file);
-  const std::string dom((std::istreambuf_iterator<char>(in)), {});
+  const std::string dom = slurp(dom_file);
   EXPECT_NE(dom.find("<title>roverloop regress: 2 of 2 pass</title>"), std::string::npos) << dom;
   for (const char* name : {"open_plain", "stop_wall"}) {
     EXPECT_NE(dom.find("id=\"scenario-" + std::string(name) + "\""), std::string::npos) << name;

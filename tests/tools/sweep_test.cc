@@ -22,6 +22,7 @@
 
 namespace fs = std::filesystem;
 using roverloop::testing_cli::run;
+using roverloop::testing_cli::slurp;
 
 namespace {
 
@@ -67,11 +68,6 @@ std::string failing_launcher(const fs::path& d, const std::map<int, std::string>
   f.close();
   fs::permissions(p, fs::perms::owner_all);
   return " --launcher " + p.string();
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
 TEST(Wilson, MatchesKnownIntervals) {
