@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -353,7 +354,58 @@ std::string fmt(double v, int prec) {
   return b;
 }
 
+// The seeds of a list, at most `most` of them, then how many more.
+std::string seed_list(const std::vector<int>& seeds, size_t most) {
+  std::string s;
+  for (size_t i = 0; i < seeds.size() && i < most; ++i)
+    s.append(i ? " " : "").append(std::to_string(seeds[i]));
+  if (seeds.size() > most) s.append(" and " + std::to_string(seeds.size() - most) + " more");
+  return s.empty() ? "-" : s;
+}
+
 }  // namespace
+
+std::vector<PairedComparison> paired_comparisons(const SweepSpec& spec,
+                                                 const std::vector<nlohmann::json>& records) {
+  std::vector<PairedComparison> out(spec.configs.size());
+  if (spec.axes.empty()) return out;
+  const std::string& last = spec.axes.back();
+  const auto same_but_last = [&last](const SweepConfig& a, const SweepConfig& b) {
+    if (a.scenario != b.scenario || a.params.size() != b.params.size()) return false;
+    for (size_t i = 0; i < a.params.size(); ++i)
+      if (a.params[i].first != b.params[i].first ||
+          (a.params[i].first != last && a.params[i].second != b.params[i].second))
+        return false;
+    return true;
+  };
+  // seed -> success, per configuration
+  std::vector<std::map<int, bool>> success(spec.configs.size());
+  for (const auto& j : records)
+    success.at(static_cast<size_t>(j["config"].get<int>()))[j["seed"].get<int>()] =
+        j["outcome"] == "success";
+  for (const SweepConfig& c : spec.configs) {
+    PairedComparison& pc = out[static_cast<size_t>(c.id)];
+    for (const SweepConfig& b : spec.configs)
+      if (same_but_last(b, c)) {
+        if (b.id != c.id) pc.base = b.id;
+        break;
+      }
+    if (pc.base < 0) continue;
+    const auto& mine = success[static_cast<size_t>(c.id)];
+    const auto& base = success[static_cast<size_t>(pc.base)];
+    for (const auto& [seed, ok] : mine) {
+      const auto it = base.find(seed);
+      if (it == base.end()) continue;
+      ++pc.seeds;
+      if (ok && !it->second) pc.won.push_back(seed);
+      if (!ok && it->second) pc.lost.push_back(seed);
+    }
+    const int n = static_cast<int>(pc.won.size() + pc.lost.size());
+    const int k = static_cast<int>(std::min(pc.won.size(), pc.lost.size()));
+    pc.p = n ? std::min(1.0, 2 * binomial_cdf(k, n, 0.5)) : 1.0;
+  }
+  return out;
+}
 
 std::string summary_csv(const SweepSpec& spec, const std::vector<nlohmann::json>& records) {
   std::ostringstream o;
@@ -361,8 +413,10 @@ std::string summary_csv(const SweepSpec& spec, const std::vector<nlohmann::json>
   for (const std::string& a : spec.axes) o << ',' << a;
   o << ",episodes,success_rate,success_low95,success_high95,collision_rate,timeout_rate,"
        "stuck_rate,other_rate,distance_between_collisions_m,mean_speed_m_per_h,mean_path_ratio,"
-       "false_alarms_per_10m,missed_hazards_per_episode,mean_flow_over_3px\n";
+       "false_alarms_per_10m,missed_hazards_per_episode,mean_flow_over_3px,paired_with,"
+       "paired_seeds,seeds_won,seeds_lost,paired_p\n";
   const std::vector<Row> r = rows(spec, records);
+  const std::vector<PairedComparison> pcs = paired_comparisons(spec, records);
   for (const SweepConfig& c : spec.configs) {
     const Row& x = r[static_cast<size_t>(c.id)];
     o << c.id << ',' << fs::path(c.scenario).stem().string();
@@ -382,7 +436,13 @@ std::string summary_csv(const SweepSpec& spec, const std::vector<nlohmann::json>
       << (x.speed_n ? fmt(x.path_ratio / x.speed_n, 3) : "") << ','
       << (x.scored && x.scored_distance > 0 ? fmt(10 * x.false_alarms / x.scored_distance, 3) : "")
       << ',' << (x.scored ? fmt(static_cast<double>(x.missed) / x.scored, 3) : "") << ','
-      << (x.scored ? fmt(x.flow_over_3px / x.scored, 4) : "") << '\n';
+      << (x.scored ? fmt(x.flow_over_3px / x.scored, 4) : "");
+    const PairedComparison& pc = pcs[static_cast<size_t>(c.id)];
+    if (pc.base >= 0)
+      o << ',' << pc.base << ',' << pc.seeds << ',' << pc.won.size() << ',' << pc.lost.size() << ','
+        << fmt(pc.p, 4) << '\n';
+    else
+      o << ",,,,,\n";
   }
   return o.str();
 }
@@ -413,6 +473,22 @@ std::string summary_table(const SweepSpec& spec, const std::vector<nlohmann::jso
                   100 * x.stuck / n, 100 * x.other / n,
                   x.collision ? fmt(x.distance / x.collision, 1).c_str() : "-",
                   x.speed_n ? fmt(x.speed / x.speed_n, 0).c_str() : "-");
+    o << line;
+  }
+  const std::vector<PairedComparison> pcs = paired_comparisons(spec, records);
+  bool header = false;
+  for (const SweepConfig& c : spec.configs) {
+    const PairedComparison& pc = pcs[static_cast<size_t>(c.id)];
+    if (pc.base < 0) continue;
+    if (!header) {
+      o << "paired seed by seed with the first " << spec.axes.back()
+        << " (won, lost: seeds only one of the two got through; p: exact sign test):\n";
+      header = true;
+    }
+    std::snprintf(line, sizeof line,
+                  "cfg %d against %d, %d seeds: won %zu (%s), lost %zu (%s), p = %.2g\n", c.id,
+                  pc.base, pc.seeds, pc.won.size(), seed_list(pc.won, 10).c_str(), pc.lost.size(),
+                  seed_list(pc.lost, 10).c_str(), pc.p);
     o << line;
   }
   return o.str();

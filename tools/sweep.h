@@ -65,7 +65,21 @@ std::vector<int> parse_seeds(const std::string& text, const std::string& where);
 // The per-configuration summary of the episode records (one JSON object per episode), as CSV
 // rows in configuration order; identical for the same records in any order.
 std::string summary_csv(const SweepSpec& spec, const std::vector<nlohmann::json>& records);
-// The same as a table for the terminal.
+// Each configuration against its base, seed by seed: the base is the configuration with the same
+// scenario, the same values on every axis but the last, and the last axis's first value (so a
+// sweep compares along its last axis: put the parameter under test last). `won` and `lost` are
+// the seeds that succeed in one of the two only; `p` is the two-sided exact sign test on them
+// (McNemar's): how likely a split at least this uneven is when the two have one success rate.
+struct PairedComparison {
+  int base = -1;  // -1: this configuration is a base itself
+  int seeds = 0;  // seeds run in both
+  std::vector<int> won, lost;
+  double p = 1.0;
+};
+std::vector<PairedComparison> paired_comparisons(const SweepSpec& spec,
+                                                 const std::vector<nlohmann::json>& records);
+
+// The same as a table for the terminal, with the paired comparisons under it.
 std::string summary_table(const SweepSpec& spec, const std::vector<nlohmann::json>& records);
 
 }  // namespace roverloop

@@ -59,6 +59,59 @@ TEST(EpisodeLog, ADuplicatedLineCountsOnce) {
   EXPECT_NE(csv.find(",3,0.6667,"), std::string::npos) << csv;
 }
 
+// Two axes, two values each: the configurations with the second value of the last axis are
+// compared, seed by seed, with those of its first value and the same first axis.
+TEST(SweepSummary, EachConfigurationIsPairedWithTheFirstValueOfTheLastAxis) {
+  SweepSpec s;
+  s.file = "s.yaml";
+  s.axes = {"world.rocks.k", "nav.perception"};
+  for (int id = 0; id < 4; ++id)
+    s.configs.push_back({id,
+                         "base.yaml",
+                         {{"world.rocks.k", id < 2 ? "0.02" : "0.05"},
+                          {"nav.perception", id % 2 ? "oracle" : "vision"}},
+                         "h"});
+  for (int seed = 0; seed < 8; ++seed) s.seeds.push_back(seed);
+  std::vector<nlohmann::json> records;
+  const auto add = [&records](int config, int seed, bool ok) {
+    records.push_back(
+        {{"index", config * 8 + seed},
+         {"config", config},
+         {"seed", seed},
+         {"outcome", ok ? "success" : "collision"},
+         {"metrics", {{"distance_m", 1.0}, {"speed_m_per_h", 2.0}, {"path_ratio", 1.0}}}});
+  };
+  for (int seed = 0; seed < 8; ++seed) {
+    add(0, seed, seed >= 5);      // vision, k = 0.02: seeds 5, 6, 7
+    add(1, seed, seed != 5);      // oracle: wins 0-4, loses 5
+    add(2, seed, seed % 2 == 0);  // vision, k = 0.05
+    add(3, seed, seed % 2 == 0);  // oracle, the same seeds
+  }
+  const std::vector<PairedComparison> pc = paired_comparisons(s, records);
+  ASSERT_EQ(pc.size(), 4u);
+  EXPECT_EQ(pc[0].base, -1);
+  EXPECT_EQ(pc[2].base, -1) << "another k: a base of its own";
+  EXPECT_EQ(pc[1].base, 0);
+  EXPECT_EQ(pc[1].seeds, 8);
+  EXPECT_EQ(pc[1].won, (std::vector<int>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(pc[1].lost, (std::vector<int>{5}));
+  EXPECT_NEAR(pc[1].p, 2 * 7.0 / 64, 1e-12) << "P(at most 1 of 6 | 1/2), both tails";
+  EXPECT_EQ(pc[3].base, 2);
+  EXPECT_TRUE(pc[3].won.empty() && pc[3].lost.empty());
+  EXPECT_EQ(pc[3].p, 1.0);
+
+  const std::string csv = summary_csv(s, records);
+  EXPECT_NE(csv.find(",paired_with,paired_seeds,seeds_won,seeds_lost,paired_p\n"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find(",0,8,5,1,0.2188\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",,,,,\n"), std::string::npos) << "a base has no comparison: " << csv;
+  const std::string table = summary_table(s, records);
+  EXPECT_NE(table.find("cfg 1 against 0, 8 seeds: won 5 (0 1 2 3 4), lost 1 (5), p = 0.22"),
+            std::string::npos)
+      << table;
+}
+
 TEST(EpisodeLog, ATornLastLineIsCutAndACorruptLineIsNamedByFileAndLine) {
   const std::string torn = "{\"index\": 1, \"ke";
   const EpisodeLog log = parse_episode_log(record(0) + torn, "e.jsonl");
