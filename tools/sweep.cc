@@ -173,6 +173,7 @@ std::vector<Overrides> read_combinations(const YAML::Node& root, const std::stri
       std::vector<Overrides> axis;
       for (const std::string& v : axis_values(kv.second, path, p)) axis.push_back({{p, v}});
       spec.axes.push_back(p);
+      spec.last_group = 1;
       check_grid_size(combos.size(), axis.size(), kv.second, path);
       extend_product(combos, axis);
     }
@@ -192,6 +193,7 @@ std::vector<Overrides> read_combinations(const YAML::Node& root, const std::stri
         len = cols.back().second.size();
         spec.axes.push_back(kv.first.Scalar());
       }
+      spec.last_group = cols.size();
       std::vector<Overrides> axis(len);
       for (size_t i = 0; i < len; ++i)
         for (const auto& [p, vals] : cols) axis[i].push_back({p, vals[i]});
@@ -354,6 +356,13 @@ std::string fmt(double v, int prec) {
   return b;
 }
 
+// A p-value with four significant digits (a small one is not 0.0000).
+std::string p_value(double p) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", p);
+  return b;
+}
+
 // The seeds of a list, at most `most` of them, then how many more.
 std::string seed_list(const std::vector<int>& seeds, size_t most) {
   std::string s;
@@ -368,32 +377,29 @@ std::string seed_list(const std::vector<int>& seeds, size_t most) {
 std::vector<PairedComparison> paired_comparisons(const SweepSpec& spec,
                                                  const std::vector<nlohmann::json>& records) {
   std::vector<PairedComparison> out(spec.configs.size());
-  if (spec.axes.empty()) return out;
-  const std::string& last = spec.axes.back();
-  const auto same_but_last = [&last](const SweepConfig& a, const SweepConfig& b) {
-    if (a.scenario != b.scenario || a.params.size() != b.params.size()) return false;
-    for (size_t i = 0; i < a.params.size(); ++i)
-      if (a.params[i].first != b.params[i].first ||
-          (a.params[i].first != last && a.params[i].second != b.params[i].second))
-        return false;
-    return true;
-  };
-  // seed -> success, per configuration
+  const size_t group = std::min(spec.last_group, spec.axes.size());
+  const std::set<std::string> last(spec.axes.end() - static_cast<std::ptrdiff_t>(group),
+                                   spec.axes.end());
+  // the first configuration of each (scenario, values off the last axis) is the base of the rest
+  std::map<std::string, int> bases;
+  for (const SweepConfig& c : spec.configs) {
+    std::string key = c.scenario;
+    for (const auto& [path, value] : c.params)
+      if (!last.count(path)) key.append(1, '\0').append(path).append(1, '=').append(value);
+    const auto [it, first] = bases.emplace(key, c.id);
+    if (!first) out[static_cast<size_t>(c.id)].base = it->second;
+  }
+  // seed -> success, per configuration, for the episodes that ran to an outcome
   std::vector<std::map<int, bool>> success(spec.configs.size());
   for (const auto& j : records)
-    success.at(static_cast<size_t>(j["config"].get<int>()))[j["seed"].get<int>()] =
-        j["outcome"] == "success";
+    if (j.contains("metrics") && j["metrics"].is_object())
+      success.at(static_cast<size_t>(j["config"].get<int>()))[j["seed"].get<int>()] =
+          j["outcome"] == "success";
   for (const SweepConfig& c : spec.configs) {
     PairedComparison& pc = out[static_cast<size_t>(c.id)];
-    for (const SweepConfig& b : spec.configs)
-      if (same_but_last(b, c)) {
-        if (b.id != c.id) pc.base = b.id;
-        break;
-      }
     if (pc.base < 0) continue;
-    const auto& mine = success[static_cast<size_t>(c.id)];
     const auto& base = success[static_cast<size_t>(pc.base)];
-    for (const auto& [seed, ok] : mine) {
+    for (const auto& [seed, ok] : success[static_cast<size_t>(c.id)]) {
       const auto it = base.find(seed);
       if (it == base.end()) continue;
       ++pc.seeds;
@@ -440,7 +446,7 @@ std::string summary_csv(const SweepSpec& spec, const std::vector<nlohmann::json>
     const PairedComparison& pc = pcs[static_cast<size_t>(c.id)];
     if (pc.base >= 0)
       o << ',' << pc.base << ',' << pc.seeds << ',' << pc.won.size() << ',' << pc.lost.size() << ','
-        << fmt(pc.p, 4) << '\n';
+        << p_value(pc.p) << '\n';
     else
       o << ",,,,,\n";
   }
@@ -481,7 +487,11 @@ std::string summary_table(const SweepSpec& spec, const std::vector<nlohmann::jso
     const PairedComparison& pc = pcs[static_cast<size_t>(c.id)];
     if (pc.base < 0) continue;
     if (!header) {
-      o << "paired seed by seed with the first " << spec.axes.back()
+      std::string axis;
+      for (size_t a = spec.axes.size() - std::min(spec.last_group, spec.axes.size());
+           a < spec.axes.size(); ++a)
+        axis.append(axis.empty() ? "" : " + ").append(spec.axes[a]);
+      o << "paired seed by seed with the first " << axis
         << " (won, lost: seeds only one of the two got through; p: exact sign test):\n";
       header = true;
     }

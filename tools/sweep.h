@@ -41,6 +41,8 @@ struct SweepSpec {
   std::vector<SweepConfig> configs;
   std::vector<int> seeds;
   std::vector<std::string> axes;  // swept parameter paths, grid first, in file order
+  size_t last_group = 1;          // the last entries of axes that move together: 1 for a grid
+                                  // axis, a zip group's size when the last axis is one of it
   // wall-time limit of one episode's process, s: an episode still running then is a "hang"
   static constexpr double kMinTimeoutS = 1;       // shorter: every episode would "hang" in set-up
   static constexpr double kMaxTimeoutS = 604800;  // one week
@@ -66,10 +68,12 @@ std::vector<int> parse_seeds(const std::string& text, const std::string& where);
 // rows in configuration order; identical for the same records in any order.
 std::string summary_csv(const SweepSpec& spec, const std::vector<nlohmann::json>& records);
 // Each configuration against its base, seed by seed: the base is the configuration with the same
-// scenario, the same values on every axis but the last, and the last axis's first value (so a
-// sweep compares along its last axis: put the parameter under test last). `won` and `lost` are
-// the seeds that succeed in one of the two only; `p` is the two-sided exact sign test on them
-// (McNemar's): how likely a split at least this uneven is when the two have one success rate.
+// scenario, the same values on every axis but the last (a zip group counts as one axis), and the
+// last axis's first value (so a sweep compares along its last axis: put the parameter under test
+// last). Only seeds whose episodes both ran to an outcome of the simulation count (a crash or a
+// hang is no evidence about the navigator). `won` and `lost` are the seeds that succeed in one
+// of the two only; `p` is the two-sided exact sign test on them (McNemar's): how likely a split
+// at least this uneven is when the two have one success rate.
 struct PairedComparison {
   int base = -1;  // -1: this configuration is a base itself
   int seeds = 0;  // seeds run in both
