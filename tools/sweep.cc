@@ -314,6 +314,10 @@ struct Row {
   double scored_distance = 0, flow_over_3px = 0;
 };
 
+// Whether an episode's record is of a simulation that ran to its outcome (a crashed, hung or
+// failed process carries no metrics).
+bool ran(const nlohmann::json& j) { return j.contains("metrics") && j["metrics"].is_object(); }
+
 std::vector<Row> rows(const SweepSpec& spec, const std::vector<nlohmann::json>& records) {
   std::vector<Row> r(spec.configs.size());
   // records sorted by episode index: sums in one order whatever the order of completion
@@ -331,7 +335,7 @@ std::vector<Row> rows(const SweepSpec& spec, const std::vector<nlohmann::json>& 
     x.timeout += o == "timeout";
     x.stuck += o == "stuck";
     x.other += o != "success" && o != "collision" && o != "timeout" && o != "stuck";
-    if (j->contains("metrics") && (*j)["metrics"].is_object()) {
+    if (ran(*j)) {
       const auto& m = (*j)["metrics"];
       x.distance += m["distance_m"].get<double>();
       x.speed += m["speed_m_per_h"].get<double>();
@@ -356,6 +360,12 @@ std::string fmt(double v, int prec) {
   return b;
 }
 
+// The paths of the sweep's last axis: one grid path, or every path of the last zip group.
+std::vector<std::string> last_axis(const SweepSpec& spec) {
+  const size_t n = std::min(spec.last_group, spec.axes.size());
+  return {spec.axes.end() - static_cast<std::ptrdiff_t>(n), spec.axes.end()};
+}
+
 // A p-value with four significant digits (a small one is not 0.0000).
 std::string p_value(double p) {
   char b[32];
@@ -377,9 +387,8 @@ std::string seed_list(const std::vector<int>& seeds, size_t most) {
 std::vector<PairedComparison> paired_comparisons(const SweepSpec& spec,
                                                  const std::vector<nlohmann::json>& records) {
   std::vector<PairedComparison> out(spec.configs.size());
-  const size_t group = std::min(spec.last_group, spec.axes.size());
-  const std::set<std::string> last(spec.axes.end() - static_cast<std::ptrdiff_t>(group),
-                                   spec.axes.end());
+  const std::vector<std::string> axis = last_axis(spec);
+  const std::set<std::string> last(axis.begin(), axis.end());
   // the first configuration of each (scenario, values off the last axis) is the base of the rest
   std::map<std::string, int> bases;
   for (const SweepConfig& c : spec.configs) {
@@ -392,7 +401,7 @@ std::vector<PairedComparison> paired_comparisons(const SweepSpec& spec,
   // seed -> success, per configuration, for the episodes that ran to an outcome
   std::vector<std::map<int, bool>> success(spec.configs.size());
   for (const auto& j : records)
-    if (j.contains("metrics") && j["metrics"].is_object())
+    if (ran(j))
       success.at(static_cast<size_t>(j["config"].get<int>()))[j["seed"].get<int>()] =
           j["outcome"] == "success";
   for (const SweepConfig& c : spec.configs) {
@@ -488,9 +497,8 @@ std::string summary_table(const SweepSpec& spec, const std::vector<nlohmann::jso
     if (pc.base < 0) continue;
     if (!header) {
       std::string axis;
-      for (size_t a = spec.axes.size() - std::min(spec.last_group, spec.axes.size());
-           a < spec.axes.size(); ++a)
-        axis.append(axis.empty() ? "" : " + ").append(spec.axes[a]);
+      for (const std::string& path : last_axis(spec))
+        axis.append(axis.empty() ? "" : " + ").append(path);
       o << "paired seed by seed with the first " << axis
         << " (won, lost: seeds only one of the two got through; p: exact sign test):\n";
       header = true;
