@@ -25,6 +25,8 @@ bool nav_preset(const std::string& name, NavParams& out) {
   if (name == "robust") {
     p.derotate.enabled = true;
     p.lk.max_fb_px = 1.0;
+    p.corners.max_corners = 200;
+    p.redetect_fraction = 1.0;
     p.ground.enabled = true;
     p.avoid.ttc_threshold_s = 3.0;
     p.avoid.confirm_frames = 2;
