@@ -294,6 +294,34 @@ TEST(Navigator, AWarmRobustNavigatorWithGyroHeadingAndOdometryAllocatesNothing) 
   }
 }
 
+// The robust preset fills the feature set back to its cap on every frame that lost a track; the
+// paper's tops it up only when fewer than 70 % of its 150 are left, so it runs short in between.
+TEST(Navigator, TheRobustPresetTopsTheFeaturesUpOnEveryFrameThatLostOne) {
+  // a textured plane coming closer: its features stream out over the image's edges
+  const synth::SceneRenderer r(looming(3.0, 0.06));
+  const auto frames = render(r, 30);
+  NavParams robust;
+  ASSERT_TRUE(nav_preset("robust", robust));
+  ASSERT_EQ(robust.corners.max_corners, 200);
+  for (const NavParams& p : {robust, NavParams{}}) {
+    Navigator nav(p);
+    const size_t max = static_cast<size_t>(p.corners.max_corners);
+    int short_frames = 0, short_without_top_up = 0;
+    for (int i = 0; i < 30; ++i) {
+      const Decision& d = nav.step({frames[i], i / 7.0, cv::Vec3d(0, 0, 0), 0.0, 0.2});
+      EXPECT_LE(d.flow.size() + static_cast<size_t>(d.new_corners), max) << p.preset;
+      if (i == 0 || d.flow.size() >= max) continue;
+      ++short_frames;
+      short_without_top_up += d.new_corners == 0;
+    }
+    ASSERT_GT(short_frames, 5) << p.preset;
+    if (p.preset == "robust")
+      EXPECT_EQ(short_without_top_up, 0);
+    else
+      EXPECT_GT(short_without_top_up, 0);
+  }
+}
+
 // Frames of a camera yawing about its own y axis (down) by `rad_per_frame`, over a far textured
 // view: pure rotation, no translation, so all flow is rotational.
 std::vector<cv::Mat> yawing(double rad_per_frame, int n) {
