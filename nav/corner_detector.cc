@@ -1,6 +1,6 @@
 #include "nav/corner_detector.h"
 
-#include <xmmintrin.h>
+#include <emmintrin.h>
 
 #include <algorithm>
 #include <cmath>
@@ -38,10 +38,28 @@ void CornerDetector::eigen_map(const cv::Mat& gray) {
 }
 
 // Sobel 3x3 gradients, scaled so a step of 1 (grey/255) per pixel gives 1, as the products
-// Ix^2, IxIy, Iy^2 (zero on the border rows and columns).
+// Ix^2, IxIy, Iy^2 (zero on the border rows and columns). Eight pixels at a time in 16-bit
+// integers (|gx|, |gy| <= 1020), converted to float exactly, then the same float roundings as one
+// pixel at a time.
 void CornerDetector::gradient_products(const cv::Mat& gray) {
   const int w = gray.cols, h = gray.rows;
   constexpr float k = 1.f / (8.f * 255.f);
+  const __m128 kv = _mm_set1_ps(k);
+  const __m128i zero = _mm_setzero_si128();
+  auto bytes = [&](const uchar* p) {
+    return _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)), zero);
+  };
+  auto store = [&](float* xx, float* xy, float* yy, __m128i g16x, __m128i g16y, bool high) {
+    // sign-extend four 16-bit lanes to 32 bits
+    const __m128i ix =
+        _mm_srai_epi32(high ? _mm_unpackhi_epi16(g16x, g16x) : _mm_unpacklo_epi16(g16x, g16x), 16);
+    const __m128i iy =
+        _mm_srai_epi32(high ? _mm_unpackhi_epi16(g16y, g16y) : _mm_unpacklo_epi16(g16y, g16y), 16);
+    const __m128 fx = _mm_mul_ps(_mm_cvtepi32_ps(ix), kv), fy = _mm_mul_ps(_mm_cvtepi32_ps(iy), kv);
+    _mm_storeu_ps(xx, _mm_mul_ps(fx, fx));
+    _mm_storeu_ps(xy, _mm_mul_ps(fx, fy));
+    _mm_storeu_ps(yy, _mm_mul_ps(fy, fy));
+  };
   for (int y = 0; y < h; ++y) {
     float* xx = ixx_.ptr<float>(y);
     float* xy = ixy_.ptr<float>(y);
@@ -57,7 +75,21 @@ void CornerDetector::gradient_products(const cv::Mat& gray) {
     const uchar* c = gray.ptr<uchar>(y + 1);
     xx[0] = xy[0] = yy[0] = 0.f;
     xx[w - 1] = xy[w - 1] = yy[w - 1] = 0.f;
-    for (int x = 1; x < w - 1; ++x) {
+    int x = 1;
+    for (; x + 8 <= w - 1; x += 8) {  // reads x - 1 .. x + 8, all inside the row
+      const __m128i a0 = bytes(a + x - 1), a1 = bytes(a + x), a2 = bytes(a + x + 1);
+      const __m128i b0 = bytes(b + x - 1), b2 = bytes(b + x + 1);
+      const __m128i c0 = bytes(c + x - 1), c1 = bytes(c + x), c2 = bytes(c + x + 1);
+      const __m128i gx = _mm_add_epi16(
+          _mm_add_epi16(_mm_sub_epi16(a2, a0), _mm_slli_epi16(_mm_sub_epi16(b2, b0), 1)),
+          _mm_sub_epi16(c2, c0));
+      const __m128i gy = _mm_add_epi16(
+          _mm_add_epi16(_mm_sub_epi16(c0, a0), _mm_slli_epi16(_mm_sub_epi16(c1, a1), 1)),
+          _mm_sub_epi16(c2, a2));
+      store(xx + x, xy + x, yy + x, gx, gy, false);
+      store(xx + x + 4, xy + x + 4, yy + x + 4, gx, gy, true);
+    }
+    for (; x < w - 1; ++x) {
       const int gx = (a[x + 1] - a[x - 1]) + 2 * (b[x + 1] - b[x - 1]) + (c[x + 1] - c[x - 1]);
       const int gy = (c[x - 1] - a[x - 1]) + 2 * (c[x] - a[x]) + (c[x + 1] - a[x + 1]);
       const float fx = static_cast<float>(gx) * k, fy = static_cast<float>(gy) * k;
@@ -66,6 +98,56 @@ void CornerDetector::gradient_products(const cv::Mat& gray) {
       yy[x] = fy * fy;
     }
   }
+}
+
+// col += add element by element; with `row`, the new sums are also copied there and then
+// `sub` is taken off (col = col + add, row = col, col = col - sub: a row's window moving down).
+static void add_rows(float* col, const float* add, float* row, const float* sub, int w) {
+  int x = 0;
+  for (; x + 4 <= w; x += 4) {
+    const __m128 c = _mm_add_ps(_mm_loadu_ps(col + x), _mm_loadu_ps(add + x));
+    if (!row) {
+      _mm_storeu_ps(col + x, c);
+      continue;
+    }
+    _mm_storeu_ps(row + x, c);
+    _mm_storeu_ps(col + x, _mm_sub_ps(c, _mm_loadu_ps(sub + x)));
+  }
+  for (; x < w; ++x) {
+    col[x] += add[x];
+    if (!row) continue;
+    row[x] = col[x];
+    col[x] -= sub[x];
+  }
+}
+
+// Four rows of w values (row l at rows + l * w) into w groups of four (element x * 4 + l).
+static void interleave(const float* rows, float* lanes, int w) {
+  int x = 0;
+  for (; x + 4 <= w; x += 4) {
+    __m128 r0 = _mm_loadu_ps(rows + x), r1 = _mm_loadu_ps(rows + w + x);
+    __m128 r2 = _mm_loadu_ps(rows + 2 * w + x), r3 = _mm_loadu_ps(rows + 3 * w + x);
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+    _mm_storeu_ps(lanes + 4 * x, r0);
+    _mm_storeu_ps(lanes + 4 * x + 4, r1);
+    _mm_storeu_ps(lanes + 4 * x + 8, r2);
+    _mm_storeu_ps(lanes + 4 * x + 12, r3);
+  }
+  for (; x < w; ++x)
+    for (int l = 0; l < 4; ++l) lanes[4 * x + l] = rows[l * w + x];
+}
+
+// The first `rows` of four lanes (element x * 4 + l) back into rows: row l to out[l].
+static void deinterleave(const float* lanes, float* const* out, int rows, int w) {
+  int x = 0;
+  for (; x + 4 <= w; x += 4) {
+    __m128 r[4] = {_mm_loadu_ps(lanes + 4 * x), _mm_loadu_ps(lanes + 4 * x + 4),
+                   _mm_loadu_ps(lanes + 4 * x + 8), _mm_loadu_ps(lanes + 4 * x + 12)};
+    _MM_TRANSPOSE4_PS(r[0], r[1], r[2], r[3]);
+    for (int l = 0; l < rows; ++l) _mm_storeu_ps(out[l] + x, r[l]);
+  }
+  for (; x < w; ++x)
+    for (int l = 0; l < rows; ++l) out[l][x] = lanes[4 * x + l];
 }
 
 // The smaller eigenvalue of the structure tensor summed over the window, at every pixel. Box
@@ -82,41 +164,35 @@ void CornerDetector::min_eigenvalues(int w, int h) {
   lanes_xx_.assign(static_cast<size_t>(w) * kLanes, 0.f);
   lanes_xy_.assign(static_cast<size_t>(w) * kLanes, 0.f);
   lanes_yy_.assign(static_cast<size_t>(w) * kLanes, 0.f);
+  // the sums of four rows, row after row (the last block's unused rows keep the block before's)
+  rows_xx_.assign(static_cast<size_t>(w) * kLanes, 0.f);
+  rows_xy_.assign(static_cast<size_t>(w) * kLanes, 0.f);
+  rows_yy_.assign(static_cast<size_t>(w) * kLanes, 0.f);
   for (int y = 0; y < 2 * r; ++y) {
-    for (int x = 0; x < w; ++x) {
-      col_xx_[x] += ixx_.at<float>(y, x);
-      col_xy_[x] += ixy_.at<float>(y, x);
-      col_yy_[x] += iyy_.at<float>(y, x);
-    }
+    add_rows(col_xx_.data(), ixx_.ptr<float>(y), nullptr, nullptr, w);
+    add_rows(col_xy_.data(), ixy_.ptr<float>(y), nullptr, nullptr, w);
+    add_rows(col_yy_.data(), iyy_.ptr<float>(y), nullptr, nullptr, w);
   }
   for (int y = 0; y < h; ++y) std::fill(eig_.ptr<float>(y), eig_.ptr<float>(y) + w, 0.f);
+  // the responses of four rows, interleaved; zero in the r columns at either side
+  eig_lanes_.assign(static_cast<size_t>(w) * kLanes, 0.f);
+  float* eig_lanes = eig_lanes_.data();
   const __m128 half = _mm_set1_ps(0.5f);
   for (int y0 = r; y0 < h - r; y0 += kLanes) {
     const int rows = std::min(kLanes, h - r - y0);
     for (int l = 0; l < rows; ++l) {
       const int y = y0 + l;
-      const float* axx = ixx_.ptr<float>(y + r);
-      const float* axy = ixy_.ptr<float>(y + r);
-      const float* ayy = iyy_.ptr<float>(y + r);
-      for (int x = 0; x < w; ++x) {
-        col_xx_[x] += axx[x];
-        col_xy_[x] += axy[x];
-        col_yy_[x] += ayy[x];
-      }
-      for (int x = 0; x < w; ++x) {
-        lanes_xx_[x * kLanes + l] = col_xx_[x];
-        lanes_xy_[x * kLanes + l] = col_xy_[x];
-        lanes_yy_[x * kLanes + l] = col_yy_[x];
-      }
-      const float* rxx = ixx_.ptr<float>(y - r);
-      const float* rxy = ixy_.ptr<float>(y - r);
-      const float* ryy = iyy_.ptr<float>(y - r);
-      for (int x = 0; x < w; ++x) {
-        col_xx_[x] -= rxx[x];
-        col_xy_[x] -= rxy[x];
-        col_yy_[x] -= ryy[x];
-      }
+      const size_t at = static_cast<size_t>(l) * w;
+      add_rows(col_xx_.data(), ixx_.ptr<float>(y + r), rows_xx_.data() + at, ixx_.ptr<float>(y - r),
+               w);
+      add_rows(col_xy_.data(), ixy_.ptr<float>(y + r), rows_xy_.data() + at, ixy_.ptr<float>(y - r),
+               w);
+      add_rows(col_yy_.data(), iyy_.ptr<float>(y + r), rows_yy_.data() + at, iyy_.ptr<float>(y - r),
+               w);
     }
+    interleave(rows_xx_.data(), lanes_xx_.data(), w);
+    interleave(rows_xy_.data(), lanes_xy_.data(), w);
+    interleave(rows_yy_.data(), lanes_yy_.data(), w);
     // lanes past the last row hold the previous block's sums and are not stored
     const float* cxx = lanes_xx_.data();
     const float* cxy = lanes_xy_.data();
@@ -127,8 +203,6 @@ void CornerDetector::min_eigenvalues(int w, int h) {
       sxy = _mm_add_ps(sxy, _mm_loadu_ps(cxy + x * kLanes));
       syy = _mm_add_ps(syy, _mm_loadu_ps(cyy + x * kLanes));
     }
-    float* e[kLanes];
-    for (int l = 0; l < kLanes; ++l) e[l] = eig_.ptr<float>(y0 + std::min(l, rows - 1));
     for (int x = r; x < w - r; ++x) {
       sxx = _mm_add_ps(sxx, _mm_loadu_ps(cxx + (x + r) * kLanes));
       sxy = _mm_add_ps(sxy, _mm_loadu_ps(cxy + (x + r) * kLanes));
@@ -138,13 +212,14 @@ void CornerDetector::min_eigenvalues(int w, int h) {
       const __m128 half_diff = _mm_mul_ps(half, _mm_sub_ps(sxx, syy));
       const __m128 root =
           _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(half_diff, half_diff), _mm_mul_ps(sxy, sxy)));
-      alignas(16) float v[kLanes];
-      _mm_store_ps(v, _mm_sub_ps(half_tr, root));
-      for (int l = rows - 1; l >= 0; --l) e[l][x] = v[l];
+      _mm_storeu_ps(eig_lanes + x * kLanes, _mm_sub_ps(half_tr, root));
       sxx = _mm_sub_ps(sxx, _mm_loadu_ps(cxx + (x - r) * kLanes));
       sxy = _mm_sub_ps(sxy, _mm_loadu_ps(cxy + (x - r) * kLanes));
       syy = _mm_sub_ps(syy, _mm_loadu_ps(cyy + (x - r) * kLanes));
     }
+    float* e[kLanes];
+    for (int l = 0; l < kLanes; ++l) e[l] = eig_.ptr<float>(y0 + std::min(l, rows - 1));
+    deinterleave(eig_lanes, e, rows, w);
   }
 }
 
@@ -160,11 +235,18 @@ void CornerDetector::detect(const cv::Mat& gray, CornerResult& out,
   if (w <= 2 * border + 2 || h <= 2 * border + 2) return;
   eigen_map(gray);
 
+  // the maximum of finite values does not depend on their order; ties keep the running one
+  __m128 max4 = _mm_setzero_ps();
   float max_v = 0.f;
   for (int y = border; y < h - border; ++y) {
     const float* e = eig_.ptr<float>(y);
-    for (int x = border; x < w - border; ++x) max_v = std::max(max_v, e[x]);
+    int x = border;
+    for (; x + 4 <= w - border; x += 4) max4 = _mm_max_ps(_mm_loadu_ps(e + x), max4);
+    for (; x < w - border; ++x) max_v = std::max(max_v, e[x]);
   }
+  alignas(16) float lanes[4];
+  _mm_store_ps(lanes, max4);
+  for (const float v : lanes) max_v = std::max(max_v, v);
   const float thr = std::max(static_cast<float>(p_.noise_threshold),
                              static_cast<float>(p_.quality_level) * max_v);
   out.max_response = max_v;
@@ -173,18 +255,36 @@ void CornerDetector::detect(const cv::Mat& gray, CornerResult& out,
 
   // local maxima over 3x3 that pass the threshold
   candidates_.clear();
+  // strict on one side, non-strict on the other, so plateaus keep exactly one point
+  auto is_peak = [](const float* a, const float* b, const float* c, int x, float v) {
+    return v >= a[x - 1] && v >= a[x] && v >= a[x + 1] && v >= b[x - 1] && v > b[x + 1] &&
+           v > c[x - 1] && v > c[x] && v > c[x + 1];
+  };
+  const __m128 thr4 = _mm_set1_ps(thr);
   for (int y = border; y < h - border; ++y) {
     const float* a = eig_.ptr<float>(y - 1);
     const float* b = eig_.ptr<float>(y);
     const float* c = eig_.ptr<float>(y + 1);
-    for (int x = border; x < w - border; ++x) {
-      const float v = b[x];
-      if (v < thr) continue;
-      // strict on one side, non-strict on the other, so plateaus keep exactly one point
-      if (v >= a[x - 1] && v >= a[x] && v >= a[x + 1] && v >= b[x - 1] && v > b[x + 1] &&
-          v > c[x - 1] && v > c[x] && v > c[x + 1])
-        candidates_.push_back({v, y * w + x});
+    int x = border;
+    // four pixels at a time, the same comparisons as is_peak's
+    for (; x + 4 <= w - border; x += 4) {
+      const __m128 v = _mm_loadu_ps(b + x);
+      __m128 m = _mm_cmpge_ps(v, thr4);
+      m = _mm_and_ps(m, _mm_cmpge_ps(v, _mm_loadu_ps(a + x - 1)));
+      m = _mm_and_ps(m, _mm_cmpge_ps(v, _mm_loadu_ps(a + x)));
+      m = _mm_and_ps(m, _mm_cmpge_ps(v, _mm_loadu_ps(a + x + 1)));
+      m = _mm_and_ps(m, _mm_cmpge_ps(v, _mm_loadu_ps(b + x - 1)));
+      m = _mm_and_ps(m, _mm_cmpgt_ps(v, _mm_loadu_ps(b + x + 1)));
+      m = _mm_and_ps(m, _mm_cmpgt_ps(v, _mm_loadu_ps(c + x - 1)));
+      m = _mm_and_ps(m, _mm_cmpgt_ps(v, _mm_loadu_ps(c + x)));
+      m = _mm_and_ps(m, _mm_cmpgt_ps(v, _mm_loadu_ps(c + x + 1)));
+      for (int peaks = _mm_movemask_ps(m); peaks; peaks &= peaks - 1) {
+        const int i = x + __builtin_ctz(peaks);
+        candidates_.push_back({b[i], y * w + i});
+      }
     }
+    for (; x < w - border; ++x)
+      if (b[x] >= thr && is_peak(a, b, c, x, b[x])) candidates_.push_back({b[x], y * w + x});
   }
   std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& l, const Candidate& r) {
     return l.value != r.value ? l.value > r.value : l.index < r.index;

@@ -76,8 +76,10 @@ class CornerDetector {
   CornerParams p_;
   cv::Mat ixx_, ixy_, iyy_;                            // gradient products (CV_32F)
   cv::Mat eig_;                                        // min eigenvalue map (CV_32F)
+  std::vector<float> eig_lanes_;                       // four of its rows, interleaved
   std::vector<float> col_xx_, col_xy_, col_yy_;        // running column sums
-  std::vector<float> lanes_xx_, lanes_xy_, lanes_yy_;  // those of four rows, interleaved
+  std::vector<float> rows_xx_, rows_xy_, rows_yy_;     // those of four rows, a row after another
+  std::vector<float> lanes_xx_, lanes_xy_, lanes_yy_;  // the same, interleaved
   struct Candidate {
     float value;
     int index;

@@ -64,11 +64,18 @@ static void fill_border(cv::Mat& m, int pad) {
     if (i < 0) i += period;
     return i < n ? i : period - i;
   };
+  // the columns each side mirrors, the same in every row
+  CV_Assert(pad <= Pyramid::kPad);
+  int left[Pyramid::kPad], right[Pyramid::kPad];
+  for (int x = 0; x < pad; ++x) {
+    left[x] = pad + refl(x - pad, w);
+    right[x] = pad + refl(w + x, w);
+  }
   for (int y = pad; y < pad + h; ++y) {
     float* r = m.ptr<float>(y);
     for (int x = 0; x < pad; ++x) {
-      r[x] = r[pad + refl(x - pad, w)];
-      r[pad + w + x] = r[pad + refl(w + x, w)];
+      r[x] = r[left[x]];
+      r[pad + w + x] = r[right[x]];
     }
   }
   for (int y = 0; y < pad; ++y) {

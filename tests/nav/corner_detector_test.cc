@@ -78,74 +78,123 @@ TEST(CornerDetector, MatchesOpenCvsMinEigenvalueMap) {
 }
 
 // The response as plain loops: Sobel products, running column sums down the image and a running
-// row sum across each row. The detector sums four rows at once in vector lanes, each with these
-// roundings, so its map is this one bit for bit (for heights that leave 1 to 4 rows in the last
-// block of four).
+// row sum across each row. The detector works on several pixels at once in vector lanes, each
+// with these roundings, so its map is this one bit for bit (for heights that leave 1 to 4 rows in
+// the last block of four, and widths that leave a tail of pixels after the vectors).
 TEST(CornerDetector, ResponseIsThatOfRowByRowSumsBitForBit) {
-  for (const int height : {90, 91, 92, 93}) {
-    for (const int window : {3, 5, 7}) {
-      SCOPED_TRACE(std::to_string(height) + " rows, window " + std::to_string(window));
-      const cv::Mat img = synth::texture({120, height}, 5);
-      CornerParams p;
-      p.window_px = window;
-      CornerDetector det(p);
-      CornerResult res;
-      det.detect(img, res);
-      const int w = img.cols, h = img.rows, r = window / 2;
-      cv::Mat xx(h, w, CV_32F, 0.f), xy(h, w, CV_32F, 0.f), yy(h, w, CV_32F, 0.f);
-      constexpr float k = 1.f / (8.f * 255.f);
-      for (int y = 1; y < h - 1; ++y)
-        for (int x = 1; x < w - 1; ++x) {
-          auto at = [&](int dy, int dx) { return static_cast<int>(img.at<uchar>(y + dy, x + dx)); };
-          const int gx =
-              (at(-1, 1) - at(-1, -1)) + 2 * (at(0, 1) - at(0, -1)) + (at(1, 1) - at(1, -1));
-          const int gy =
-              (at(1, -1) - at(-1, -1)) + 2 * (at(1, 0) - at(-1, 0)) + (at(1, 1) - at(-1, 1));
-          const float fx = static_cast<float>(gx) * k, fy = static_cast<float>(gy) * k;
-          xx.at<float>(y, x) = fx * fx;
-          xy.at<float>(y, x) = fx * fy;
-          yy.at<float>(y, x) = fy * fy;
+  for (const int width : {120, 123})
+    for (const int height : {90, 91, 92, 93}) {
+      for (const int window : {3, 5, 7}) {
+        SCOPED_TRACE(std::to_string(width) + " x " + std::to_string(height) + ", window " +
+                     std::to_string(window));
+        const cv::Mat img = synth::texture({width, height}, 5);
+        CornerParams p;
+        p.window_px = window;
+        CornerDetector det(p);
+        CornerResult res;
+        det.detect(img, res);
+        const int w = img.cols, h = img.rows, r = window / 2;
+        cv::Mat xx(h, w, CV_32F, 0.f), xy(h, w, CV_32F, 0.f), yy(h, w, CV_32F, 0.f);
+        constexpr float k = 1.f / (8.f * 255.f);
+        for (int y = 1; y < h - 1; ++y)
+          for (int x = 1; x < w - 1; ++x) {
+            auto at = [&](int dy, int dx) {
+              return static_cast<int>(img.at<uchar>(y + dy, x + dx));
+            };
+            const int gx =
+                (at(-1, 1) - at(-1, -1)) + 2 * (at(0, 1) - at(0, -1)) + (at(1, 1) - at(1, -1));
+            const int gy =
+                (at(1, -1) - at(-1, -1)) + 2 * (at(1, 0) - at(-1, 0)) + (at(1, 1) - at(-1, 1));
+            const float fx = static_cast<float>(gx) * k, fy = static_cast<float>(gy) * k;
+            xx.at<float>(y, x) = fx * fx;
+            xy.at<float>(y, x) = fx * fy;
+            yy.at<float>(y, x) = fy * fy;
+          }
+        std::vector<float> cxx(w, 0.f), cxy(w, 0.f), cyy(w, 0.f);
+        for (int y = 0; y < 2 * r; ++y)
+          for (int x = 0; x < w; ++x) {
+            cxx[x] += xx.at<float>(y, x);
+            cxy[x] += xy.at<float>(y, x);
+            cyy[x] += yy.at<float>(y, x);
+          }
+        cv::Mat eig(h, w, CV_32F, 0.f);
+        for (int y = r; y < h - r; ++y) {
+          for (int x = 0; x < w; ++x) {
+            cxx[x] += xx.at<float>(y + r, x);
+            cxy[x] += xy.at<float>(y + r, x);
+            cyy[x] += yy.at<float>(y + r, x);
+          }
+          float sxx = 0.f, sxy = 0.f, syy = 0.f;
+          for (int x = 0; x < 2 * r; ++x) {
+            sxx += cxx[x];
+            sxy += cxy[x];
+            syy += cyy[x];
+          }
+          for (int x = r; x < w - r; ++x) {
+            sxx += cxx[x + r];
+            sxy += cxy[x + r];
+            syy += cyy[x + r];
+            const float half_tr = 0.5f * (sxx + syy), half_diff = 0.5f * (sxx - syy);
+            eig.at<float>(y, x) = half_tr - std::sqrt(half_diff * half_diff + sxy * sxy);
+            sxx -= cxx[x - r];
+            sxy -= cxy[x - r];
+            syy -= cyy[x - r];
+          }
+          for (int x = 0; x < w; ++x) {
+            cxx[x] -= xx.at<float>(y - r, x);
+            cxy[x] -= xy.at<float>(y - r, x);
+            cyy[x] -= yy.at<float>(y - r, x);
+          }
         }
-      std::vector<float> cxx(w, 0.f), cxy(w, 0.f), cyy(w, 0.f);
-      for (int y = 0; y < 2 * r; ++y)
-        for (int x = 0; x < w; ++x) {
-          cxx[x] += xx.at<float>(y, x);
-          cxy[x] += xy.at<float>(y, x);
-          cyy[x] += yy.at<float>(y, x);
-        }
-      cv::Mat eig(h, w, CV_32F, 0.f);
-      for (int y = r; y < h - r; ++y) {
-        for (int x = 0; x < w; ++x) {
-          cxx[x] += xx.at<float>(y + r, x);
-          cxy[x] += xy.at<float>(y + r, x);
-          cyy[x] += yy.at<float>(y + r, x);
-        }
-        float sxx = 0.f, sxy = 0.f, syy = 0.f;
-        for (int x = 0; x < 2 * r; ++x) {
-          sxx += cxx[x];
-          sxy += cxy[x];
-          syy += cyy[x];
-        }
-        for (int x = r; x < w - r; ++x) {
-          sxx += cxx[x + r];
-          sxy += cxy[x + r];
-          syy += cyy[x + r];
-          const float half_tr = 0.5f * (sxx + syy), half_diff = 0.5f * (sxx - syy);
-          eig.at<float>(y, x) = half_tr - std::sqrt(half_diff * half_diff + sxy * sxy);
-          sxx -= cxx[x - r];
-          sxy -= cxy[x - r];
-          syy -= cyy[x - r];
-        }
-        for (int x = 0; x < w; ++x) {
-          cxx[x] -= xx.at<float>(y - r, x);
-          cxy[x] -= xy.at<float>(y - r, x);
-          cyy[x] -= yy.at<float>(y - r, x);
-        }
+        // equal as bits (NORM_INF of the difference would forgive a rounding)
+        ASSERT_EQ(det.response().size(), eig.size());
+        EXPECT_EQ(std::memcmp(det.response().data, eig.data, eig.total() * sizeof(float)), 0);
       }
-      // equal as bits (NORM_INF of the difference would forgive a rounding)
-      ASSERT_EQ(det.response().size(), eig.size());
-      EXPECT_EQ(std::memcmp(det.response().data, eig.data, eig.total() * sizeof(float)), 0);
     }
+}
+
+// The selection from the response as plain loops: the strongest response inside the border, the
+// threshold, the 3x3 maxima (non-strict up and left, strict down and right), strongest first, and
+// the greedy spacing. The detector compares four pixels at a time; its corners are these.
+TEST(CornerDetector, SelectionIsThatOfPlainLoops) {
+  for (const int width : {352, 123}) {
+    SCOPED_TRACE(std::to_string(width) + " px wide");
+    const cv::Mat img = synth::texture({width, 97}, 9);
+    CornerParams p;
+    p.max_corners = 5000;
+    CornerDetector det(p);
+    CornerResult res;
+    det.detect(img, res);
+    const cv::Mat& e = det.response();
+    const int w = e.cols, h = e.rows, border = p.border_px;
+    float max_v = 0.f;
+    for (int y = border; y < h - border; ++y)
+      for (int x = border; x < w - border; ++x) max_v = std::max(max_v, e.at<float>(y, x));
+    EXPECT_EQ(res.max_response, max_v);
+    const float thr = std::max(static_cast<float>(p.noise_threshold),
+                               static_cast<float>(p.quality_level) * max_v);
+    std::vector<std::pair<float, int>> peaks;
+    for (int y = border; y < h - border; ++y)
+      for (int x = border; x < w - border; ++x) {
+        const float v = e.at<float>(y, x);
+        auto at = [&](int dy, int dx) { return e.at<float>(y + dy, x + dx); };
+        if (v >= thr && v >= at(-1, -1) && v >= at(-1, 0) && v >= at(-1, 1) && v >= at(0, -1) &&
+            v > at(0, 1) && v > at(1, -1) && v > at(1, 0) && v > at(1, 1))
+          peaks.push_back({-v, y * w + x});
+      }
+    std::sort(peaks.begin(), peaks.end());
+    std::vector<cv::Point2f> kept;
+    for (const auto& [v, i] : peaks) {
+      const cv::Point2f q(static_cast<float>(i % w), static_cast<float>(i / w));
+      bool free = true;
+      for (const cv::Point2f& k : kept) {
+        const cv::Point2f d = k - q;
+        free = free && d.x * d.x + d.y * d.y >= p.min_distance_px * p.min_distance_px;
+      }
+      if (free) kept.push_back(q);
+    }
+    ASSERT_GT(kept.size(), 20u);
+    EXPECT_EQ(res.corners, kept);
   }
 }
 
