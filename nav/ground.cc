@@ -27,6 +27,14 @@ void GroundModel::reserve(size_t n) {
   inv_ttc_.reserve(n);
   residual_.reserve(n);
   abs_residual_.reserve(n);
+  weight_.reserve(n);
+  cell_.reserve(2 * n);
+  if (p_.fit_cell_px > 0) {  // the cells over the image the intrinsics imply
+    const auto cells = [&](double centre) {
+      return static_cast<size_t>(2 * (centre + 1) / p_.fit_cell_px) + 2;
+    };
+    cell_count_.reserve(cells(cam_.cx_px) * cells(cam_.cy_px));
+  }
 }
 
 // The normalised ray of a pixel: (x_n, y_n, 1).
@@ -52,14 +60,32 @@ void GroundModel::place(const std::vector<FlowVector>& flow, const std::vector<F
   // the ground features: a TTC, and a ray below the prior ground's horizon
   rays_.clear();
   inv_ttc_.clear();
+  cell_.clear();
+  int cols = 1, rows = 1;  // of the cells that cover the fitted features
+  const double side = p_.fit_cell_px;
   for (size_t i = 0; i < flow.size() && i < ttc.size(); ++i) {
     if (!ttc[i].ok || !(ttc[i].seconds > 0)) continue;
     const Eigen::Vector3d r = ray(cam_, flow[i].to);
     if (prior_normal_.dot(r) < p_.min_ray_drop) continue;
     rays_.push_back(r);
     inv_ttc_.push_back(1.0 / ttc[i].seconds);
+    if (side > 0) {
+      const int cx = static_cast<int>(std::max(0.f, flow[i].to.x) / side);
+      const int cy = static_cast<int>(std::max(0.f, flow[i].to.y) / side);
+      cols = std::max(cols, cx + 1);
+      rows = std::max(rows, cy + 1);
+      cell_.push_back(cx);
+      cell_.push_back(cy);
+    }
   }
   const size_t n = rays_.size();
+  weight_.assign(n, 1.0);
+  if (side > 0) {
+    cell_count_.assign(static_cast<size_t>(cols) * rows, 0);
+    for (size_t i = 0; i < n; ++i) ++cell_count_[cell_[2 * i + 1] * cols + cell_[2 * i]];
+    for (size_t i = 0; i < n; ++i)
+      weight_[i] = 1.0 / cell_count_[cell_[2 * i + 1] * cols + cell_[2 * i]];
+  }
   Eigen::Vector3d g = g_prior;
   if (static_cast<int>(n) >= p_.min_fit_features && tz_prior > 0) {
     // IRLS with Tukey's biweight, held towards the prior
@@ -76,17 +102,19 @@ void GroundModel::place(const std::vector<FlowVector>& flow, const std::vector<F
       Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
       Eigen::Vector3d b = Eigen::Vector3d::Zero();
       int used = 0;
+      double used_weight = 0;  // the features' weights summed (used, when each weighs 1)
       for (size_t i = 0; i < n; ++i) {
         const double u = residual_[i] / c;
         if (std::abs(u) >= 1) continue;
-        const double w = (1 - u * u) * (1 - u * u);
+        const double w = (1 - u * u) * (1 - u * u) * weight_[i];
         A += w * rays_[i] * rays_[i].transpose();
         b += w * inv_ttc_[i] * rays_[i];
         ++used;
+        used_weight += weight_[i];
       }
       // the prior, worth prior_weight features in the data's own metric (A): along the
       // directions the features pin down it pulls little, as it should; without any, a little
-      const Eigen::Matrix3d L = (p_.prior_weight / std::max(used, 1)) * A +
+      const Eigen::Matrix3d L = (p_.prior_weight / std::max(used_weight, 1.0)) * A +
                                 1e-6 * std::max(A.trace(), 1e-9) * Eigen::Matrix3d::Identity();
       A += L;
       b += L * g_prior;

@@ -67,6 +67,10 @@ struct GroundParams {
   double tukey_c = 4.685;           // Tukey's constant, in robust standard deviations
   double prior_weight = 2.0;        // the prior counts as this many features
   double max_tilt_change_deg = 30;  // a fit whose normal leaves the prior's by more: the prior
+  double fit_cell_px = 0;           // the fit weighs each feature by one over the number of fitted
+                                    // features in its square cell of this side, so that a textured
+                                    // rock face that holds many corners counts as one patch of
+                                    // ground, not as many (0: every feature weighs 1)
 };
 template <class V>
 void visit_fields(GroundParams& p, V& v) {
@@ -88,6 +92,9 @@ void visit_fields(GroundParams& p, V& v) {
   v.field({"prior_weight", 0, 1e6, "", "weight of the prior, in features"}, p.prior_weight);
   v.field({"max_tilt_change_deg", 0, 90, "deg", "largest fitted change of the ground normal"},
           p.max_tilt_change_deg);
+  v.field({"fit_cell_px", 0, 1000, "px",
+           "features in one cell of this side share one weight in the fit (0 = off)"},
+          p.fit_cell_px);
 }
 
 // Where a feature with a TTC lies relative to the rover.
@@ -131,6 +138,9 @@ class GroundModel {
   Eigen::Vector3d prior_normal_;
   std::vector<Eigen::Vector3d> rays_;
   std::vector<double> inv_ttc_, residual_, abs_residual_;
+  std::vector<double> weight_;   // each fitted feature's weight: one over its cell's count
+  std::vector<int> cell_;        // each fitted feature's cell: its column, then its row
+  std::vector<int> cell_count_;  // fitted features per cell
 };
 
 }  // namespace roverloop::nav

@@ -95,6 +95,52 @@ TEST(GroundModel, FitsTheGroundAndPlacesWhatStandsOnIt) {
   EXPECT_FALSE(sky.obstacle) << "the crest's skyline";
 }
 
+// A rock face that holds more corners than the ground around it (rock texture is busier than the
+// regolith's) takes an unweighted fit: the face becomes the "ground" and stands on nothing. With
+// the features of one cell sharing one weight, the face is one patch among the ground's and
+// stands above it.
+TEST(GroundModel, CellWeightsKeepADenseRockFaceFromTakingTheFit) {
+  const Rig rig;
+  Scene s;
+  // the ground's TTCs scattered by up to 20 % (a fixed pattern), as tracking noise scatters them
+  for (double D = 0.8; D <= 3.0; D += 0.45)
+    for (double L = -0.8; L <= 0.81; L += 0.4) {
+      const Rig::Seen g = rig.see(D, L, 0.0);
+      s.add(g, g.ttc_s * (1 + 0.2 * std::sin(7.0 * static_cast<double>(s.flow.size()))));
+    }
+  const size_t ground = s.flow.size();
+  constexpr int kRows = 11;  // a vertical face 1 m ahead, 0.20 m wide and 0.14 m tall
+  for (int k = 0; k <= 10; ++k)
+    for (int j = 0; j < kRows; ++j) s.add(rig.see(1.0, -0.1 + 0.02 * k, 0.014 * j));
+  auto upper_face_flagged = [&](double cell_px, GroundFit& fit) {
+    GroundParams p;
+    p.enabled = true;
+    p.fit_cell_px = cell_px;
+    p.max_tilt_change_deg = 90;  // every fit is taken, however far it leaves the prior
+    GroundModel model(p, rig.cam);
+    std::vector<FeaturePlace> place;
+    model.place(s.flow, s.ttc, rig.foe(), rig.v, place, fit);
+    int upper = 0, flagged = 0;
+    for (size_t i = ground; i < s.flow.size(); ++i) {
+      const double H = 0.014 * static_cast<double>((i - ground) % kRows);
+      if (H < 0.08) continue;
+      ++upper;
+      flagged += place[i].obstacle;
+    }
+    for (size_t i = 0; i < ground; ++i) EXPECT_FALSE(place[i].obstacle) << cell_px << " " << i;
+    return static_cast<double>(flagged) / upper;
+  };
+  ASSERT_GT(s.flow.size() - ground, 3 * ground);
+  GroundFit plain, weighted;
+  const double without = upper_face_flagged(0, plain), with = upper_face_flagged(32, weighted);
+  ASSERT_TRUE(weighted.fitted);
+  EXPECT_LT(without, 0.2) << "the face took the unweighted fit";
+  EXPECT_GT(with, 0.9);
+  const Eigen::Vector3d prior(0, std::cos(12 * M_PI / 180), std::sin(12 * M_PI / 180));
+  EXPECT_LT(plain.normal.dot(prior), std::cos(15 * M_PI / 180));
+  EXPECT_GT(weighted.normal.dot(prior), std::cos(5 * M_PI / 180));
+}
+
 TEST(GroundModel, TooFewGroundFeaturesOrNoFoeFallBackOrPlaceNothing) {
   const Rig rig;
   Scene s;
