@@ -28,6 +28,7 @@ bool nav_preset(const std::string& name, NavParams& out) {
     p.corners.max_corners = 200;
     p.redetect_fraction = 1.0;
     p.ground.enabled = true;
+    p.ground.fit_cell_px = 32;
     p.avoid.ttc_threshold_s = 3.0;
     p.avoid.confirm_frames = 2;
     p.avoid.exit_time_s = 1.4;

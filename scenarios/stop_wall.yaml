@@ -19,5 +19,5 @@ nav:
   # extension: a cluster under stop_ttc_s stops the rover for good (checked before turning)
   avoid: {stop_ttc_s: 3.0}
 goal: {kind: stop}
-# measured on seeds 0..7 (robust preset): 7 of 8 stop in front of the wall, 1 tips over
+# measured on seeds 0..7 (robust preset): 6 of 8 stop in front of the wall, 2 tip over
 expect: {seeds: 0..7, success_rate: {min: 0.75}}

@@ -13,5 +13,5 @@ nav:
   target: {stop_ttc_s: 5.0}
   avoid: {ttc_threshold_s: 2.0}
 goal: {kind: target, target_rock: 1, stop_within_m: 1.0}
-# measured on seeds 0..7 (robust preset): 7 of 8 succeed, 1 loses the target; 0.49 false alarms per 10 m
+# measured on seeds 0..7 (robust preset): 6 of 8 succeed, 2 lose the target; 1.00 false alarms per 10 m
 expect: {seeds: 0..7, success_rate: {min: 0.32}, false_alarms_per_10m: {max: 3}}

@@ -17,5 +17,5 @@ world:
       - {x_m: -1.0, y_m: 3.6, diameter_m: 0.6, height_m: 0.35}
 goal: {kind: line, x_m: 2, heading_deg: 0}
 limits: {max_time_s: 120}
-# measured on seeds 0..7 (robust preset): 5 of 8 succeed, 3 collide; 1.48 false alarms per 10 m
+# measured on seeds 0..7 (robust preset): 7 of 8 succeed, 1 collides; 1.27 false alarms per 10 m
 expect: {seeds: 0..7, false_alarms_per_10m: {max: 3}}
