@@ -7,6 +7,7 @@ add_library(roverloop_nav STATIC
   foe.cc
   ttc.cc
   ground.cc
+  memory.cc
   behaviours.cc
   navigator.cc
   overlay.cc)

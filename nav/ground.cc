@@ -132,13 +132,16 @@ void GroundModel::place(const std::vector<FlowVector>& flow, const std::vector<F
     }
   }
 
-  // each feature's place
+  // each feature's place; ahead along the ground: the direction in the plane normal to the
+  // ground's normal and to the camera's x axis
+  const Eigen::Vector3d forward = Eigen::Vector3d::UnitX().cross(fit.normal).normalized();
   for (size_t i = 0; i < flow.size() && i < ttc.size(); ++i) {
     if (!ttc[i].ok) continue;
     const Eigen::Vector3d P = ttc[i].seconds * fit.tz_mps * ray(cam_, flow[i].to);
     const double drop = fit.normal.dot(P);
     FeaturePlace& f = out[i];
     f.lateral_m = static_cast<float>(P.x());
+    f.ahead_m = static_cast<float>(forward.dot(P));
     f.height_m = static_cast<float>(cam_.height_m - drop);
     f.obstacle = std::abs(P.x()) < p_.corridor_half_width_m && f.height_m > p_.min_height_m &&
                  drop > p_.below_camera_m;

@@ -100,6 +100,7 @@ void visit_fields(GroundParams& p, V& v) {
 // Where a feature with a TTC lies relative to the rover.
 struct FeaturePlace {
   float lateral_m = 0.f;  // X: + right of the rover's centre line
+  float ahead_m = 0.f;    // along the ground ahead of the camera
   float height_m = 0.f;   // H: above the ground
   bool obstacle = false;
 };
