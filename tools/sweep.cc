@@ -54,6 +54,28 @@ std::vector<int> parse_seeds(const std::string& text, const std::string& where) 
   }
 }
 
+std::vector<int> parse_seed_option(const std::string& text, const std::string& where) {
+  if (text.find("..") != std::string::npos) return parse_seeds(text, where);
+  std::vector<int> v;
+  std::set<int> distinct;
+  std::istringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    char* end = nullptr;
+    errno = 0;
+    const long long n = std::strtoll(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || errno == ERANGE || n < 0 ||
+        n > std::numeric_limits<int>::max())
+      throw InputError(where + " '" + text + "': '" + item +
+                       "' is not a seed; give A..B or a,b,c with whole numbers 0 .. 2147483647");
+    if (!distinct.insert(static_cast<int>(n)).second)
+      throw InputError(where + " '" + text + "': seed " + item + " is given twice");
+    v.push_back(static_cast<int>(n));
+  }
+  if (v.empty() || text.back() == ',')
+    throw InputError(where + " '" + text + "': give A..B or a,b,c");
+  return v;
+}
+
 void extend_product(std::vector<Overrides>& combos, const std::vector<Overrides>& axis) {
   std::vector<Overrides> next;
   for (const Overrides& c : combos)
@@ -245,15 +267,20 @@ void resolve_configurations(const std::vector<std::string>& scenarios,
     }
 }
 
-SweepSpec read_sweep(const std::string& path) {
+SweepSpec read_sweep(const std::string& path, const SweepCli& cli) {
   SweepSpec spec;
   spec.file = path;
+  spec.cli = cli;
   if (fs::is_directory(path))
     throw InputError(path + ": is a folder; give a sweep file (e.g. scenarios/sweeps/*.yaml)");
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot read the sweep file");
   const std::string text((std::istreambuf_iterator<char>(in)), {});
-  spec.hash = hash_hex(text);
+  // the command line's additions count in the identity; without them it is the file's alone
+  std::string identity = text;
+  for (const std::string& o : cli.set) identity += "\n--set " + o;
+  if (!cli.seeds.empty()) identity += "\n--seeds " + cli.seeds;
+  spec.hash = hash_hex(identity);
   YAML::Node root;
   try {
     root = sim::parse_yaml_document(text, path);
@@ -282,9 +309,16 @@ SweepSpec read_sweep(const std::string& path) {
         throw InputError(sim::where(path, s) + ": set: each item is one path.to.field=value");
       spec.set.push_back(s.Scalar());
     }
+  for (const std::string& o : cli.set) {
+    const size_t eq = o.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw InputError("--set '" + o + "': give path.to.field=value");
+    spec.set.push_back(o);
+  }
 
   std::vector<std::string> scenarios;
   read_scenarios_and_seeds(root, path, spec, scenarios);
+  if (!cli.seeds.empty()) spec.seeds = parse_seed_option(cli.seeds, "--seeds");
   const std::vector<Overrides> combos = read_combinations(root, path, spec);
   check_sweep_size(combos.size(), scenarios.size(), spec.seeds.size(), path);
   resolve_configurations(scenarios, combos, path, spec);
@@ -293,9 +327,9 @@ SweepSpec read_sweep(const std::string& path) {
 
 }  // namespace
 
-SweepSpec load_sweep(const std::string& path) {
+SweepSpec load_sweep(const std::string& path, const SweepCli& cli) {
   try {
-    return read_sweep(path);
+    return read_sweep(path, cli);
   } catch (const YAML::Exception& e) {  // a value where a list or mapping belongs, or the reverse
     throw InputError(path + (e.mark.line >= 0 ? ":" + std::to_string(e.mark.line + 1) : "") +
                      ": not the structure of a sweep file (" + e.msg +

@@ -35,9 +35,20 @@ struct SweepEpisode {
   std::string key() const;  // "c0003-s0012"
 };
 
+// What the command line adds to a sweep file: overrides applied after the file's own `set`, and
+// seeds in place of the file's. They are part of the sweep's identity (its hash), so a resumed
+// run or a merge of shards must give the same.
+struct SweepCli {
+  std::vector<std::string> set;  // path.to.field=value
+  std::string seeds;             // "A..B" or "a,b,c"; empty: the file's
+  bool empty() const { return set.empty() && seeds.empty(); }
+};
+
 struct SweepSpec {
-  std::string file, name, hash;  // hash of the spec's text (identity for resume and merge)
-  std::vector<std::string> set;  // fixed overrides for every episode
+  std::string file, name, hash;  // hash of the spec's text and of cli (identity for resume and
+                                 // merge)
+  SweepCli cli;                  // the command line's additions
+  std::vector<std::string> set;  // fixed overrides for every episode, the file's then cli's
   std::vector<SweepConfig> configs;
   std::vector<int> seeds;
   std::vector<std::string> axes;  // swept parameter paths, grid first, in file order
@@ -59,10 +70,13 @@ struct SweepSpec {
 // Reads and validates the sweep file: unknown keys, an empty grid, a bad seed range, a
 // parameter path the scenarios do not have or a scenario that fails to load are InputErrors
 // naming the file and the fix. Every configuration is loaded once here, before anything runs.
-SweepSpec load_sweep(const std::string& path);
+// `cli` adds overrides and replaces the seeds; its errors name the option.
+SweepSpec load_sweep(const std::string& path, const SweepCli& cli = {});
 
 // "A..B" or a YAML list of integers.
 std::vector<int> parse_seeds(const std::string& text, const std::string& where);
+// "A..B" or "a,b,c" (whole numbers 0 .. 2^31 - 1, each once), as the command line gives them.
+std::vector<int> parse_seed_option(const std::string& text, const std::string& where);
 
 // The per-configuration summary of the episode records (one JSON object per episode), as CSV
 // rows in configuration order; identical for the same records in any order.

@@ -43,6 +43,7 @@ struct SweepOptions {
   std::string shard = "0/1";
   double memory_limit_mb = 4096;  // 0: none; else kMinMemoryLimitMb .. kMaxMemoryLimitMb
   std::string launcher;           // a command each episode runs under
+  SweepCli cli;                   // --set and --seeds
   std::vector<std::string> merge_dirs;
 };
 
@@ -115,9 +116,11 @@ std::vector<nlohmann::json> open_output(const SweepOptions& o, const SweepSpec& 
   if (o.out.empty()) throw InputError("--out DIR is required (where episodes.jsonl goes)");
   const fs::path dir(o.out);
   const fs::path meta = dir / "sweep.json", log = dir / "episodes.jsonl";
-  const nlohmann::json identity = {{"name", spec.name}, {"file", fs::absolute(spec.file).string()},
-                                   {"hash", spec.hash}, {"shard", shard},
-                                   {"shards", shards},  {"episodes", all}};
+  nlohmann::json identity = {{"name", spec.name}, {"file", fs::absolute(spec.file).string()},
+                             {"hash", spec.hash}, {"shard", shard},
+                             {"shards", shards},  {"episodes", all}};
+  if (!spec.cli.set.empty()) identity["set"] = spec.cli.set;  // for merge to load it again
+  if (!spec.cli.seeds.empty()) identity["seeds"] = spec.cli.seeds;
   if (fs::exists(meta)) {
     std::ifstream in(meta);
     const nlohmann::json old = nlohmann::json::parse(in);
@@ -216,7 +219,7 @@ class SweepProgress {
 };
 
 int run_sweep(const SweepOptions& o) {
-  const SweepSpec spec = load_sweep(o.spec);
+  const SweepSpec spec = load_sweep(o.spec, o.cli);
   const auto [shard, shards] = parse_shard(o.shard);
   if (o.memory_limit_mb > 0 && o.memory_limit_mb < SweepOptions::kMinMemoryLimitMb)
     throw InputError("--memory-limit-mb " + std::to_string(o.memory_limit_mb) +
@@ -290,6 +293,7 @@ int run_merge(const SweepOptions& o) {
   if (o.merge_dirs.empty()) throw InputError("sweep merge: give the shard folders");
   if (o.out.empty()) throw InputError("sweep merge: --out DIR is required");
   std::string file, hash;
+  SweepCli cli;  // the shards' --set and --seeds, as their sweep.json recorded them
   std::map<int, nlohmann::json> by_index;
   std::vector<fs::path> logs;
   std::set<int> shards_seen;
@@ -302,6 +306,8 @@ int run_merge(const SweepOptions& o) {
       hash = m["hash"];
       file = m["file"];
       shards = m["shards"];
+      if (m.contains("set")) cli.set = m["set"].get<std::vector<std::string>>();
+      if (m.contains("seeds")) cli.seeds = m["seeds"];
     } else if (m["hash"] != hash) {
       throw InputError(d + " is a shard of another sweep file (" + m["file"].get<std::string>() +
                        ", hash " + m["hash"].get<std::string>() + " != " + hash + ")");
@@ -309,7 +315,7 @@ int run_merge(const SweepOptions& o) {
     shards_seen.insert(m["shard"].get<int>());
     logs.push_back(fs::path(d) / "episodes.jsonl");
   }
-  const SweepSpec spec = load_sweep(file);
+  const SweepSpec spec = load_sweep(file, cli);
   if (spec.hash != hash)
     throw InputError(file + " has changed since the shards ran (hash " + spec.hash + " != " + hash +
                      ")");
@@ -360,6 +366,11 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   c->add_option("--launcher", o->launcher,
                 "run each episode under this command, split at spaces (e.g. 'nice -n 10')");
+  c->add_option("--set", o->cli.set,
+                "override a field in every episode, after the file's set: path.to.field=value "
+                "(repeatable; part of the sweep's identity)");
+  c->add_option("--seeds", o->cli.seeds,
+                "seeds in place of the file's: A..B or a,b,c (part of the sweep's identity)");
   c->add_option("--memory-limit-mb", o->memory_limit_mb,
                 "address-space limit per episode (0 = none)")
       ->capture_default_str()

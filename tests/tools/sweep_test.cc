@@ -153,6 +153,48 @@ TEST(Sweep, JobsAndShardsGiveTheSameSummary) {
   EXPECT_NE(out.find("another sweep file"), std::string::npos) << out;
 }
 
+TEST(SweepSpec, CommandLineSetAndSeedsJoinTheSweepsIdentity) {
+  const fs::path d = dir("cli");
+  const fs::path spec = small_spec(d);
+  const roverloop::SweepSpec file = roverloop::load_sweep(spec.string());
+  const roverloop::SweepSpec more =
+      roverloop::load_sweep(spec.string(), {{"limits.max_time_s=2"}, "1,3"});
+  EXPECT_NE(more.hash, file.hash);
+  EXPECT_EQ(more.set.back(), "limits.max_time_s=2") << "after the file's own set";
+  EXPECT_NE(more.configs[0].hash, file.configs[0].hash) << "the override changes the scenario";
+  EXPECT_EQ(more.seeds, (std::vector<int>{1, 3}));
+  EXPECT_EQ(roverloop::load_sweep(spec.string(), {{}, "2..4"}).seeds, (std::vector<int>{2, 3, 4}));
+  EXPECT_EQ(roverloop::load_sweep(spec.string()).hash, file.hash) << "the file's alone: unchanged";
+  for (const std::string bad : {"1,,3", "1,3,", "-1", "3,3", "x", "4..2"})
+    EXPECT_THROW(roverloop::load_sweep(spec.string(), {{}, bad}), roverloop::InputError) << bad;
+  EXPECT_THROW(roverloop::load_sweep(spec.string(), {{"nav.avoid"}, ""}), roverloop::InputError);
+  EXPECT_THROW(roverloop::load_sweep(spec.string(), {{"nav.avoid.no_such=1"}, ""}),
+               roverloop::InputError);
+
+  // shards run with them merge into their sweep: merge reads them from the shards' sweep.json
+  const std::string cli = " --seeds 1 --set limits.max_time_s=2";
+  for (int i = 0; i < 2; ++i) {
+    auto [st, out] = run("sweep " + spec.string() + cli + " --jobs 2 --shard " + std::to_string(i) +
+                         "/2 --out " + (d / ("shard" + std::to_string(i))).string());
+    ASSERT_EQ(st, 0) << out;
+  }
+  auto [st, out] = run("sweep merge " + (d / "shard0").string() + " " + (d / "shard1").string() +
+                       " --out " + (d / "merged").string());
+  ASSERT_EQ(st, 0) << out;
+  std::set<int> seeds;
+  int records = 0;
+  std::ifstream log(d / "merged" / "episodes.jsonl");
+  for (std::string line; std::getline(log, line); ++records)
+    seeds.insert(nlohmann::json::parse(line)["seed"].get<int>());
+  EXPECT_EQ(records, 9);  // 9 configurations x the one seed given
+  EXPECT_EQ(seeds, std::set<int>{1});
+  // the same folder resumed without them is another sweep
+  std::tie(st, out) = run("sweep " + spec.string() + " --resume --jobs 2 --shard 0/2 --out " +
+                          (d / "shard0").string());
+  EXPECT_EQ(st, 2) << out;
+  EXPECT_NE(out.find("holds another sweep"), std::string::npos) << out;
+}
+
 TEST(Sweep, KillNineThenResumeLosesAndDoublesNothing) {
   const fs::path d = dir("resume");
   const fs::path spec = small_spec(d);
