@@ -11,8 +11,7 @@ ObstacleMemory::ObstacleMemory(const MemoryParams& p, const CameraParams& cam) :
 }
 
 void ObstacleMemory::update(const Pose2& pose, int64_t frame, double t_s,
-                            const std::vector<FeaturePlace>& place, const GroundParams& ground,
-                            const cv::Size& image) {
+                            const std::vector<FeaturePlace>& place, const cv::Size& image) {
   image_ = image;
   const double range2 = p_.keep_range_m * p_.keep_range_m;
   std::erase_if(points_, [&](const MemoryPoint& m) {
@@ -20,9 +19,7 @@ void ObstacleMemory::update(const Pose2& pose, int64_t frame, double t_s,
     return t_s - m.t_s > p_.keep_s || dx * dx + dy * dy > range2;
   });
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
-  const double top = cam_.height_m - ground.below_camera_m;
   for (const FeaturePlace& f : place) {
-    if (!(f.height_m > ground.min_height_m && f.height_m < top)) continue;
     if (!(f.ahead_m > 0 && f.ahead_m < p_.max_ahead_m) || std::abs(f.lateral_m) > p_.max_lateral_m)
       continue;
     if (static_cast<int>(points_.size()) >= p_.capacity) points_.erase(points_.begin());

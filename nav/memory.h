@@ -26,6 +26,9 @@ struct MemoryParams {
                                  // their places are the surest (a 1-frame TTC's error grows
                                  // with distance)
   double max_lateral_m = 0.8;    // ... and this close to the centre line
+  double max_yaw_radps = 0.3;    // ... and only while the rover turns slower than this: in a
+                                 // turn the flow is mostly the rotation's, and what remains
+                                 // after de-rotation places features worst
   int capacity = 1024;           // points held at most (the oldest go first)
   double front_m = 0.20;         // the footprint: its front ahead of the turning centre,
   double rear_m = 0.20;          //   its rear behind it,
@@ -47,6 +50,8 @@ void visit_fields(MemoryParams& p, V& v) {
   v.field({"max_ahead_m", 0, 100, "m", "features kept only nearer than this ahead"}, p.max_ahead_m);
   v.field({"max_lateral_m", 0, 100, "m", "features kept only this close to the centre line"},
           p.max_lateral_m);
+  v.field({"max_yaw_radps", 0, 100, "rad/s", "features kept only while turning slower than this"},
+          p.max_yaw_radps);
   v.field({"capacity", 1, 100000, "", "points held at most"}, p.capacity);
   v.field({"front_m", 0, 10, "m", "footprint's front ahead of the turning centre"}, p.front_m);
   v.field({"rear_m", 0, 10, "m", "footprint's rear behind the turning centre"}, p.rear_m);
@@ -85,11 +90,10 @@ class ObstacleMemory {
   // The parameters must pass config::check_ranges (the navigator checks all of its parameters).
   ObstacleMemory(const MemoryParams& p, const CameraParams& cam);
 
-  // Forgets what is too old or too far from `pose`, then keeps this frame's raised features:
-  // those with a place whose height lies in (min_height_m, camera height - below_camera_m).
-  // `ahead_m` and `place` are per flow vector.
+  // Forgets what is too old or too far from `pose`, then keeps the places of this frame's
+  // obstacle features that lie within max_ahead_m and max_lateral_m of the camera.
   void update(const Pose2& pose, int64_t frame, double t_s, const std::vector<FeaturePlace>& place,
-              const GroundParams& ground, const cv::Size& image);
+              const cv::Size& image);
 
   // Sweeps the footprint from `pose` under a command (forward speed m/s, turn in [-1, 1]) and
   // counts the remembered points out of the camera's view that it covers.

@@ -88,6 +88,7 @@ Navigator::Navigator(const NavParams& params)
   detector_.reserve(n, detected_);
   foe_.reserve(n);
   ground_.reserve(n);
+  raised_.reserve(n);
 }
 
 void Navigator::set_target(cv::Point2f pixel) { pending_target_ = pixel; }
@@ -436,7 +437,13 @@ void Navigator::reckon(const Frame& frame) {
   pose_.y += speed * d.dt_s * std::sin(mid);
   pose_.yaw = yaw;
   d.pose = pose_;
-  memory_.update(pose_, d.frame, frame.t_s, d.flow_place, p_.ground, frame.gray.size());
+  // an obstacle feature of a cluster with a TTC: the evidence that a cluster needs, so that the
+  // ground's few features placed high one by one are not remembered
+  raised_.clear();
+  const double turning = frame.gyro_radps ? std::abs(yaw_rate(p_.camera, *frame.gyro_radps)) : 0.0;
+  for (size_t i = 0; i < d.flow_place.size() && turning < p_.memory.max_yaw_radps; ++i)
+    if (d.flow_place[i].obstacle && cttc_[cl_.labels[i]].ok) raised_.push_back(d.flow_place[i]);
+  memory_.update(pose_, d.frame, frame.t_s, raised_, frame.gray.size());
   d.memory_points = static_cast<int>(memory_.points().size());
 }
 

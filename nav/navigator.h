@@ -240,6 +240,7 @@ class Navigator {
   CornerResult detected_;
   ClusterResult cl_;
   std::vector<ClusterTtc> cttc_;
+  std::vector<FeaturePlace> raised_;      // the places the memory keeps this frame
   std::vector<FeatureTtc> obstacle_ttc_;  // flow_ttc with the features that are not obstacles off
   std::vector<float> ttc_scratch_;
   double last_forward_ = 0.0;  // the forward command of the previous frame

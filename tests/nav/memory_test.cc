@@ -18,13 +18,12 @@ FeaturePlace raised(double ahead_m, double lateral_m, double height_m = 0.10) {
 
 struct Memory {
   MemoryParams p;
-  GroundParams ground;  // min_height_m 0.06, below_camera_m 0.08
   CameraParams cam;     // 0.27 m up, 12 degrees down, 0.13 m ahead of the turning centre
   Memory() { p.enabled = true; }
   // the same places seen on `frames` frames from `pose`
   ObstacleMemory seen(const Pose2& pose, const std::vector<FeaturePlace>& place, int frames) {
     ObstacleMemory m(p, cam);
-    for (int k = 0; k < frames; ++k) m.update(pose, k, 0.1 * k, place, ground, kImage);
+    for (int k = 0; k < frames; ++k) m.update(pose, k, 0.1 * k, place, kImage);
     return m;
   }
 };
@@ -50,12 +49,11 @@ TEST(ObstacleMemory, ARockThatPassedUnderTheViewBlocksTheWayAhead) {
   EXPECT_TRUE(near.sweep({0.7, 0, 0}, 0.2, 0.0).blocked);
 }
 
-TEST(ObstacleMemory, KeepsOnlyRaisedNearFeaturesAndNeedsEvidenceFromSeveralFrames) {
+TEST(ObstacleMemory, KeepsOnlyNearFeaturesAndNeedsEvidenceFromSeveralFrames) {
   Memory t;
   const Pose2 under{0.7, 0, 0};  // from where the points below lie under the view
-  // the ground, the skyline's band under the camera, and features too far ahead or aside
-  ObstacleMemory none =
-      t.seen({}, {raised(0.9, 0, 0.03), raised(0.9, 0, 0.22), raised(1.2, 0), raised(0.9, 0.9)}, 3);
+  // features too far ahead or aside, or behind the camera
+  ObstacleMemory none = t.seen({}, {raised(1.2, 0), raised(0.9, 0.9), raised(-0.1, 0)}, 3);
   EXPECT_TRUE(none.points().empty());
   // enough points, but from one frame only
   ObstacleMemory one = t.seen({}, {raised(0.9, 0.0), raised(0.92, 0.05), raised(0.9, -0.05)}, 1);
@@ -71,9 +69,9 @@ TEST(ObstacleMemory, ForgetsOldAndDistantPoints) {
   t.p.keep_s = 1.0;
   ObstacleMemory m = t.seen({}, {raised(0.9, 0.0)}, 2);
   ASSERT_EQ(m.points().size(), 2u);
-  m.update({0.1, 0, 0}, 20, 1.05, {}, t.ground, kImage);  // the first, seen at t = 0, is older
+  m.update({0.1, 0, 0}, 20, 1.05, {}, kImage);  // the first, seen at t = 0, is older
   EXPECT_EQ(m.points().size(), 1u);
-  m.update({2.6, 0, 0}, 21, 1.06, {}, t.ground, kImage);  // 1.6 m behind: beyond keep_range_m
+  m.update({2.6, 0, 0}, 21, 1.06, {}, kImage);  // 1.6 m behind: beyond keep_range_m
   EXPECT_TRUE(m.points().empty());
 }
 
