@@ -56,6 +56,7 @@ void GroundModel::place(const std::vector<FlowVector>& flow, const std::vector<F
   const double tz_prior = speed_mps / std::sqrt(1.0 + ex * ex + ey * ey);
   const Eigen::Vector3d g_prior = (tz_prior / cam_.height_m) * prior_normal_;
   fit.tz_mps = tz_prior;
+  fit.prior_tz_mps = tz_prior;
 
   // the ground features: a TTC, and a ray below the prior ground's horizon
   rays_.clear();

@@ -119,6 +119,7 @@ struct GroundFit {
   int features = 0;     // features fitted
   Eigen::Vector3d normal{0, 1, 0};  // unit, camera frame, pointing down
   double tz_mps = 0;                // the camera's speed along its axis
+  double prior_tz_mps = 0;          // the same from odometry and the FOE (the prior's)
 };
 
 class GroundModel {

@@ -441,8 +441,19 @@ void Navigator::reckon(const Frame& frame) {
   // ground's few features placed high one by one are not remembered
   raised_.clear();
   const double turning = frame.gyro_radps ? std::abs(yaw_rate(p_.camera, *frame.gyro_radps)) : 0.0;
-  for (size_t i = 0; i < d.flow_place.size() && turning < p_.memory.max_yaw_radps; ++i)
-    if (d.flow_place[i].obstacle && cttc_[cl_.labels[i]].ok) raised_.push_back(d.flow_place[i]);
+  // the places at the odometry's scale: the fit's speed takes up each frame's common TTC error,
+  // which leaves the heights right but moves every place along its ray (a fit at half the
+  // odometry's speed places a feature 2 m ahead at 1 m); the memory needs where it is
+  const double scale = d.ground.tz_mps > 0 && d.ground.prior_tz_mps > 0
+                           ? d.ground.prior_tz_mps / d.ground.tz_mps
+                           : 0;
+  for (size_t i = 0; i < d.flow_place.size() && turning < p_.memory.max_yaw_radps && scale > 0; ++i)
+    if (d.flow_place[i].obstacle && cttc_[cl_.labels[i]].ok) {
+      FeaturePlace f = d.flow_place[i];
+      f.ahead_m = static_cast<float>(f.ahead_m * scale);
+      f.lateral_m = static_cast<float>(f.lateral_m * scale);
+      raised_.push_back(f);
+    }
   memory_.update(pose_, d.frame, frame.t_s, raised_, frame.gray.size());
   d.memory_points = static_cast<int>(memory_.points().size());
 }
