@@ -49,7 +49,20 @@ bool ObstacleMemory::in_view(const Pose2& pose, const MemoryPoint& m) const {
   return u >= mg && u <= image_.width - 1 - mg && v >= mg && v <= image_.height - 1 - mg;
 }
 
-MemoryVerdict ObstacleMemory::sweep(const Pose2& pose, double forward_mps, double turn) const {
+int ObstacleMemory::clear_side(const Pose2& pose, double forward_mps, double step_rad,
+                               double max_rad) const {
+  const MemoryVerdict here = sweep(pose, forward_mps, 0.0);
+  const int away = here.left >= here.right ? -1 : +1;
+  for (double a = step_rad; a <= max_rad + 1e-9; a += step_rad) {
+    const bool first = !sweep(pose, {pose.x, pose.y, pose.yaw + away * a}, forward_mps, 0).blocked;
+    if (first) return away;
+    if (!sweep(pose, {pose.x, pose.y, pose.yaw - away * a}, forward_mps, 0).blocked) return -away;
+  }
+  return 0;
+}
+
+MemoryVerdict ObstacleMemory::sweep(const Pose2& now, const Pose2& pose, double forward_mps,
+                                    double turn) const {
   MemoryVerdict out;
   frames_.clear();
   const double c0 = std::cos(pose.yaw), s0 = std::sin(pose.yaw);
@@ -64,9 +77,9 @@ MemoryVerdict ObstacleMemory::sweep(const Pose2& pose, double forward_mps, doubl
   for (const MemoryPoint& m : points_) {
     // a point already under the footprint is behind the choice of a command (the rover is over
     // it, or it was placed wrong); one the camera still sees is the vision's to judge
-    if (covers(pose, m) || in_view(pose, m)) continue;
+    if (covers(now, m) || in_view(now, m)) continue;
     Pose2 q = pose;
-    bool hit = false;
+    bool hit = covers(q, m);  // from another start than now, the start itself counts
     for (int k = 1; k <= steps && !hit; ++k) {
       const double mid = q.yaw + 0.5 * w * p_.step_s;
       q.x += forward_mps * p_.step_s * std::cos(mid);

@@ -26,6 +26,8 @@ struct MemoryParams {
                                  // their places are the surest (a 1-frame TTC's error grows
                                  // with distance)
   double max_lateral_m = 0.8;    // ... and this close to the centre line
+  double max_ttc_s = 5.0;        // ... of clusters whose TTC is under this: near threats, not
+                                 // every raised feature
   double max_yaw_radps = 0.3;    // ... and only while the rover turns slower than this: in a
                                  // turn the flow is mostly the rotation's, and what remains
                                  // after de-rotation places features worst
@@ -39,6 +41,8 @@ struct MemoryParams {
   int min_points = 3;            // points out of view in the sweep that block a command,
   int min_frames = 2;            //   seen on at least this many frames
   double view_margin_px = 4;     // a point projecting this close to the image edge is out of view
+  double side_step_deg = 15;     // headings tried, in steps of this, for the way out of a block
+  double side_max_deg = 90;      // ... up to this far from the heading
 };
 
 template <class V>
@@ -50,6 +54,8 @@ void visit_fields(MemoryParams& p, V& v) {
   v.field({"max_ahead_m", 0, 100, "m", "features kept only nearer than this ahead"}, p.max_ahead_m);
   v.field({"max_lateral_m", 0, 100, "m", "features kept only this close to the centre line"},
           p.max_lateral_m);
+  v.field({"max_ttc_s", 0, 1000, "s", "features kept only from clusters under this TTC"},
+          p.max_ttc_s);
   v.field({"max_yaw_radps", 0, 100, "rad/s", "features kept only while turning slower than this"},
           p.max_yaw_radps);
   v.field({"capacity", 1, 100000, "", "points held at most"}, p.capacity);
@@ -61,6 +67,10 @@ void visit_fields(MemoryParams& p, V& v) {
   v.field({"turn_rate_radps", 0.01, 100, "rad/s", "yaw rate at turn command 1"}, p.turn_rate_radps);
   v.field({"min_points", 1, 10000, "", "remembered points that block a command"}, p.min_points);
   v.field({"min_frames", 1, 1000, "", "frames those points come from, at least"}, p.min_frames);
+  v.field({"side_step_deg", 1, 180, "deg", "step of the headings tried for the way out"},
+          p.side_step_deg);
+  v.field({"side_max_deg", 1, 180, "deg", "farthest heading tried for the way out"},
+          p.side_max_deg);
   v.field({"view_margin_px", 0, 1000, "px", "margin inside which a point is out of view"},
           p.view_margin_px);
 }
@@ -97,7 +107,16 @@ class ObstacleMemory {
 
   // Sweeps the footprint from `pose` under a command (forward speed m/s, turn in [-1, 1]) and
   // counts the remembered points out of the camera's view that it covers.
-  MemoryVerdict sweep(const Pose2& pose, double forward_mps, double turn) const;
+  MemoryVerdict sweep(const Pose2& pose, double forward_mps, double turn) const {
+    return sweep(pose, pose, forward_mps, turn);
+  }
+  // The same from `start`, with what is in view judged from the camera of `now`.
+  MemoryVerdict sweep(const Pose2& now, const Pose2& start, double forward_mps, double turn) const;
+
+  // Which way to turn on the spot before driving straight on: the side (+1 left, -1 right) whose
+  // nearest heading in steps of `step_rad` (up to `max_rad` away) gives a straight sweep that is
+  // not blocked; on a tie, away from the side with more points; 0 when none within max_rad is.
+  int clear_side(const Pose2& pose, double forward_mps, double step_rad, double max_rad) const;
 
   const std::vector<MemoryPoint>& points() const { return points_; }
   void clear() { points_.clear(); }

@@ -448,7 +448,8 @@ void Navigator::reckon(const Frame& frame) {
                            ? d.ground.prior_tz_mps / d.ground.tz_mps
                            : 0;
   for (size_t i = 0; i < d.flow_place.size() && turning < p_.memory.max_yaw_radps && scale > 0; ++i)
-    if (d.flow_place[i].obstacle && cttc_[cl_.labels[i]].ok) {
+    if (d.flow_place[i].obstacle && cttc_[cl_.labels[i]].ok &&
+        cttc_[cl_.labels[i]].value_s < p_.memory.max_ttc_s) {
       FeaturePlace f = d.flow_place[i];
       f.ahead_m = static_cast<float>(f.ahead_m * scale);
       f.lateral_m = static_cast<float>(f.lateral_m * scale);
@@ -466,7 +467,12 @@ void Navigator::keep_clear(bool was_avoiding) {
   if (!p_.memory.enabled || pose_lost_ || !have_prev_) return;
   const double per_forward = p_.ground.speed_mps;  // m/s at a forward command of 1
   if (d.behaviour == Behaviour::kAvoid) {
+    // a manoeuvre the memory started turns on while the way straight on is still blocked
+    if (memory_turn_ && d.avoid.trigger < 0 &&
+        memory_.sweep(pose_, per_forward * p_.cruise_forward, 0.0).blocked)
+      d.avoid.hold_left = std::max(d.avoid.hold_left, 1);
     if (was_avoiding) return;
+    memory_turn_ = false;
     const double forward = per_forward * p_.avoid.forward;
     const double turn = p_.avoid.turn * d.avoid.direction;
     if (memory_.sweep(pose_, forward, turn).blocked &&
@@ -488,8 +494,11 @@ void Navigator::keep_clear(bool was_avoiding) {
     d.reason = "keeping clear of a remembered obstacle";
     return;
   }
+  const int side = memory_.clear_side(pose_, forward, p_.memory.side_step_deg * M_PI / 180.0,
+                                      p_.memory.side_max_deg * M_PI / 180.0);
   d.avoid.active = true;
-  d.avoid.direction = straight.left >= straight.right ? -1 : +1;
+  d.avoid.direction = side != 0 ? side : straight.left >= straight.right ? -1 : +1;
+  memory_turn_ = true;
   d.avoid.hold_left = p_.avoid.hold_frames;
   d.behaviour = Behaviour::kAvoid;
   d.command = avoid_.command(d.avoid);

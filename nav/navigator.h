@@ -212,6 +212,7 @@ class Navigator {
   int64_t frame_ = 0;
   int frames_since_avoid_ = 1 << 20;  // frames since the last avoidance frame
   Pose2 pose_;                        // reckoned from the frames' odometry and heading (or gyro)
+  bool memory_turn_ = false;          // the manoeuvre under way was started by the memory
   bool pose_lost_ = false;            // a frame came with neither a heading nor a gyro: the
                                       // yaw is unknown from then on
   std::optional<cv::Point2f> pending_target_;

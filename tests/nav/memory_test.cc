@@ -18,7 +18,7 @@ FeaturePlace raised(double ahead_m, double lateral_m, double height_m = 0.10) {
 
 struct Memory {
   MemoryParams p;
-  CameraParams cam;     // 0.27 m up, 12 degrees down, 0.13 m ahead of the turning centre
+  CameraParams cam;  // 0.27 m up, 12 degrees down, 0.13 m ahead of the turning centre
   Memory() { p.enabled = true; }
   // the same places seen on `frames` frames from `pose`
   ObstacleMemory seen(const Pose2& pose, const std::vector<FeaturePlace>& place, int frames) {
@@ -94,6 +94,29 @@ TEST(ObstacleMemory, AnArcSweepsWhatTheStraightLegPasses) {
       {0, -0.5, M_PI / 2}, {raised(0.67, -0.25), raised(0.69, -0.25), raised(0.67, -0.27)}, 3);
   EXPECT_TRUE(turned.sweep({0, 0, M_PI / 2}, 0.2, 0.5).blocked);
   EXPECT_FALSE(turned.sweep({0, 0, M_PI / 2}, 0.2, -0.5).blocked);
+}
+
+TEST(ObstacleMemory, TheWayOutIsTheNearestClearHeading) {
+  Memory t;
+  // under the view ahead: a tight group of points 0.10-0.15 m left of the centre line, and a
+  // sparser wall from the centre line to 0.6 m right. More of the points in the way lie left, so
+  // the tie rule alone would turn right, along the wall; the nearest clear heading is to the left
+  std::vector<FeaturePlace> points;
+  for (double lat = -0.15; lat <= -0.099; lat += 0.01) points.push_back(raised(0.9, lat));
+  for (double lat = 0.0; lat <= 0.6; lat += 0.05) points.push_back(raised(0.9, lat));
+  ObstacleMemory m = t.seen({}, points, 3);
+  const Pose2 now{0.7, 0, 0};
+  const double step = 15 * M_PI / 180, most = 90 * M_PI / 180;
+  const MemoryVerdict ahead = m.sweep(now, 0.2, 0.0);
+  ASSERT_TRUE(ahead.blocked);
+  EXPECT_GT(ahead.left, ahead.right);
+  EXPECT_EQ(m.clear_side(now, 0.2, step, most), +1);
+  // mirrored: to the right
+  std::vector<FeaturePlace> mirrored;
+  for (const FeaturePlace& f : points) mirrored.push_back(raised(f.ahead_m, -f.lateral_m));
+  EXPECT_EQ(t.seen({}, mirrored, 3).clear_side(now, 0.2, step, most), -1);
+  // nothing clear within 30 degrees either way
+  EXPECT_EQ(m.clear_side(now, 0.2, step, 30 * M_PI / 180), 0);
 }
 
 }  // namespace
