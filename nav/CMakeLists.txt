@@ -7,7 +7,6 @@ add_library(roverloop_nav STATIC
   foe.cc
   ttc.cc
   ground.cc
-  memory.cc
   behaviours.cc
   navigator.cc
   overlay.cc)

@@ -56,7 +56,6 @@ void GroundModel::place(const std::vector<FlowVector>& flow, const std::vector<F
   const double tz_prior = speed_mps / std::sqrt(1.0 + ex * ex + ey * ey);
   const Eigen::Vector3d g_prior = (tz_prior / cam_.height_m) * prior_normal_;
   fit.tz_mps = tz_prior;
-  fit.prior_tz_mps = tz_prior;
 
   // the ground features: a TTC, and a ray below the prior ground's horizon
   rays_.clear();
@@ -133,16 +132,13 @@ void GroundModel::place(const std::vector<FlowVector>& flow, const std::vector<F
     }
   }
 
-  // each feature's place; ahead along the ground: the direction in the plane normal to the
-  // ground's normal and to the camera's x axis
-  const Eigen::Vector3d forward = Eigen::Vector3d::UnitX().cross(fit.normal).normalized();
+  // each feature's place
   for (size_t i = 0; i < flow.size() && i < ttc.size(); ++i) {
     if (!ttc[i].ok) continue;
     const Eigen::Vector3d P = ttc[i].seconds * fit.tz_mps * ray(cam_, flow[i].to);
     const double drop = fit.normal.dot(P);
     FeaturePlace& f = out[i];
     f.lateral_m = static_cast<float>(P.x());
-    f.ahead_m = static_cast<float>(forward.dot(P));
     f.height_m = static_cast<float>(cam_.height_m - drop);
     f.obstacle = std::abs(P.x()) < p_.corridor_half_width_m && f.height_m > p_.min_height_m &&
                  drop > p_.below_camera_m;

@@ -100,7 +100,6 @@ void visit_fields(GroundParams& p, V& v) {
 // Where a feature with a TTC lies relative to the rover.
 struct FeaturePlace {
   float lateral_m = 0.f;  // X: + right of the rover's centre line
-  float ahead_m = 0.f;    // along the ground ahead of the camera
   float height_m = 0.f;   // H: above the ground
   bool obstacle = false;
 };
@@ -119,7 +118,6 @@ struct GroundFit {
   int features = 0;     // features fitted
   Eigen::Vector3d normal{0, 1, 0};  // unit, camera frame, pointing down
   double tz_mps = 0;                // the camera's speed along its axis
-  double prior_tz_mps = 0;          // the same from odometry and the FOE (the prior's)
 };
 
 class GroundModel {

@@ -18,10 +18,6 @@ void check(const NavParams& p, const std::string& prefix) {
   check_rules(p.corners, prefix + ".corners");
   check_rules(p.lk, prefix + ".lk");
   check_rules(p.avoid, prefix + ".avoid");
-  if (p.memory.enabled && !p.ground.enabled)
-    throw std::invalid_argument(prefix + ".memory.enabled needs " + prefix +
-                                ".ground.enabled: the memory keeps the ground model's raised "
-                                "features");
 }
 
 bool nav_preset(const std::string& name, NavParams& out) {
@@ -60,7 +56,6 @@ Navigator::Navigator(const NavParams& params)
       ground_(p_.ground, p_.camera),
       avoid_(p_.avoid),
       tracking_(p_.target),
-      memory_(p_.memory, p_.camera),
       rng_(static_cast<uint64_t>(p_.seed)) {
   // every per-frame buffer at its largest size now, so that a frame allocates nothing
   const size_t n = static_cast<size_t>(p_.corners.max_corners) + 1;
@@ -88,7 +83,6 @@ Navigator::Navigator(const NavParams& params)
   detector_.reserve(n, detected_);
   foe_.reserve(n);
   ground_.reserve(n);
-  raised_.reserve(n);
 }
 
 void Navigator::set_target(cv::Point2f pixel) { pending_target_ = pixel; }
@@ -150,7 +144,6 @@ const Decision& Navigator::step(const Frame& frame) {
   }
 
   cluster_and_time(frame);
-  reckon(frame);
   d.times.cluster_us = us_since(t0);
 
   arbitrate(frame);
@@ -354,7 +347,6 @@ void Navigator::arbitrate(const Frame& frame) {
   Decision& d = d_;
   TargetState& tg = d.target;
   const cv::Size size = frame.gray.size();
-  const bool was_avoiding = d.avoid.active;
   avoid_.update(views_, size.height, d.avoid);
   if (pending_target_) {
     tg = TargetState{};
@@ -401,7 +393,6 @@ void Navigator::arbitrate(const Frame& frame) {
     d.command = {p_.cruise_forward, 0.0};
     d.reason = !have_prev_ ? "first frame" : d.foe.ok ? "no obstacle" : "no FOE this frame";
   }
-  keep_clear(was_avoiding);
   last_forward_ = d.command.forward;
   frames_since_avoid_ = d.behaviour == Behaviour::kAvoid ? 0 : frames_since_avoid_ + 1;
   d.clusters.resize(views_.size());
@@ -413,96 +404,6 @@ void Navigator::arbitrate(const Frame& frame) {
                      views_[c].ttc,
                      views_[c].exit_s,
                      static_cast<int>(c) == d.avoid.trigger};
-}
-
-// The pose on the ground plane, and the memory's points kept from this frame's places. Without a
-// heading or a gyro on every frame the yaw is unknown, and the memory holds nothing.
-void Navigator::reckon(const Frame& frame) {
-  Decision& d = d_;
-  if (!p_.memory.enabled) return;
-  if (!frame.heading_rad && !frame.gyro_radps) pose_lost_ = true;
-  if (pose_lost_) {
-    memory_.clear();
-    d.memory_points = 0;
-    return;
-  }
-  const double speed = frame.speed_mps ? *frame.speed_mps : p_.ground.speed_mps * last_forward_;
-  double yaw = pose_.yaw;
-  if (frame.heading_rad)
-    yaw = *frame.heading_rad;
-  else
-    yaw += yaw_rate(p_.camera, *frame.gyro_radps) * d.dt_s;
-  const double mid = pose_.yaw + 0.5 * std::remainder(yaw - pose_.yaw, 2 * M_PI);
-  pose_.x += speed * d.dt_s * std::cos(mid);
-  pose_.y += speed * d.dt_s * std::sin(mid);
-  pose_.yaw = yaw;
-  d.pose = pose_;
-  // an obstacle feature of a cluster with a TTC: the evidence that a cluster needs, so that the
-  // ground's few features placed high one by one are not remembered
-  raised_.clear();
-  const double turning = frame.gyro_radps ? std::abs(yaw_rate(p_.camera, *frame.gyro_radps)) : 0.0;
-  // the places at the odometry's scale: the fit's speed takes up each frame's common TTC error,
-  // which leaves the heights right but moves every place along its ray (a fit at half the
-  // odometry's speed places a feature 2 m ahead at 1 m); the memory needs where it is
-  const double scale = d.ground.tz_mps > 0 && d.ground.prior_tz_mps > 0
-                           ? d.ground.prior_tz_mps / d.ground.tz_mps
-                           : 0;
-  for (size_t i = 0; i < d.flow_place.size() && turning < p_.memory.max_yaw_radps && scale > 0; ++i)
-    if (d.flow_place[i].obstacle && cttc_[cl_.labels[i]].ok &&
-        cttc_[cl_.labels[i]].value_s < p_.memory.max_ttc_s) {
-      FeaturePlace f = d.flow_place[i];
-      f.ahead_m = static_cast<float>(f.ahead_m * scale);
-      f.lateral_m = static_cast<float>(f.lateral_m * scale);
-      raised_.push_back(f);
-    }
-  memory_.update(pose_, d.frame, frame.t_s, raised_, frame.gray.size());
-  d.memory_points = static_cast<int>(memory_.points().size());
-}
-
-// The memory's say over the command: heading hold does not turn the footprint over a remembered
-// point out of view (it drives straight instead), a straight drive over one starts a manoeuvre
-// away from it, and a manoeuvre that starts turns to the side whose sweep is clear.
-void Navigator::keep_clear(bool was_avoiding) {
-  Decision& d = d_;
-  if (!p_.memory.enabled || pose_lost_ || !have_prev_) return;
-  const double per_forward = p_.ground.speed_mps;  // m/s at a forward command of 1
-  if (d.behaviour == Behaviour::kAvoid) {
-    // a manoeuvre the memory started turns on while the way straight on is still blocked
-    if (memory_turn_ && d.avoid.trigger < 0 &&
-        memory_.sweep(pose_, per_forward * p_.cruise_forward, 0.0).blocked)
-      d.avoid.hold_left = std::max(d.avoid.hold_left, 1);
-    if (was_avoiding) return;
-    memory_turn_ = false;
-    const double forward = per_forward * p_.avoid.forward;
-    const double turn = p_.avoid.turn * d.avoid.direction;
-    if (memory_.sweep(pose_, forward, turn).blocked &&
-        !memory_.sweep(pose_, forward, -turn).blocked) {
-      d.avoid.direction = -d.avoid.direction;
-      d.command = avoid_.command(d.avoid);
-    }
-    return;
-  }
-  if (d.behaviour != Behaviour::kCruise && d.behaviour != Behaviour::kHeading) return;
-  const double forward = per_forward * d.command.forward;
-  const MemoryVerdict as_commanded = memory_.sweep(pose_, forward, d.command.turn);
-  if (!as_commanded.blocked) return;
-  const MemoryVerdict straight =
-      d.command.turn != 0.0 ? memory_.sweep(pose_, forward, 0.0) : as_commanded;
-  if (!straight.blocked) {
-    d.behaviour = Behaviour::kCruise;
-    d.command.turn = 0.0;
-    d.reason = "keeping clear of a remembered obstacle";
-    return;
-  }
-  const int side = memory_.clear_side(pose_, forward, p_.memory.side_step_deg * M_PI / 180.0,
-                                      p_.memory.side_max_deg * M_PI / 180.0);
-  d.avoid.active = true;
-  d.avoid.direction = side != 0 ? side : straight.left >= straight.right ? -1 : +1;
-  memory_turn_ = true;
-  d.avoid.hold_left = p_.avoid.hold_frames;
-  d.behaviour = Behaviour::kAvoid;
-  d.command = avoid_.command(d.avoid);
-  d.reason = "remembered obstacle out of view in the way";
 }
 
 void Navigator::redetect(const cv::Mat& gray) {

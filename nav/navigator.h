@@ -19,7 +19,6 @@
 #include "nav/corner_detector.h"
 #include "nav/foe.h"
 #include "nav/ground.h"
-#include "nav/memory.h"
 #include "nav/pyramid_lk.h"
 #include "nav/ttc.h"
 
@@ -52,7 +51,6 @@ struct NavParams {
   DerotateParams derotate;
   CameraParams camera;
   GroundParams ground;
-  MemoryParams memory;
   double cruise_forward = 1.0;     // forward command when no behaviour is active
   double redetect_fraction = 0.7;  // top up with new corners when fewer than this fraction of
                                    // corners.max_corners are still tracked
@@ -89,7 +87,6 @@ void visit_fields(NavParams& p, V& v) {
   v.group("derotate", p.derotate);
   v.group("camera", p.camera);
   v.group("ground", p.ground);
-  v.group("memory", p.memory);
   v.field({"cruise_forward", 0, 1, "", "forward command when cruising"}, p.cruise_forward);
   v.field({"redetect_fraction", 0, 1, "", "re-detect corners below this fraction tracked"},
           p.redetect_fraction);
@@ -164,8 +161,6 @@ struct Decision {
   FoeResult foe;
   AvoidState avoid;
   TargetState target;
-  Pose2 pose;             // the reckoned pose, when nav.memory is on
-  int memory_points = 0;  // points the memory holds after this frame
   StageTimes times;
 };
 
@@ -190,8 +185,6 @@ class Navigator {
   void time_features(const Frame& frame);                // each feature's TTC
   void cluster_and_time(const Frame& frame);             // k-means, ground places, cluster TTCs
   void arbitrate(const Frame& frame);  // behaviours: avoid > track > heading > cruise
-  void reckon(const Frame& frame);     // the pose from odometry and the heading (or gyro)
-  void keep_clear(bool was_avoiding);  // the memory's veto on the arbiter's command
   void keep_tracks(bool given);        // features_ and tracks_ for the next frame
   void redetect(const cv::Mat& gray);
 
@@ -203,7 +196,6 @@ class Navigator {
   GroundModel ground_;
   ObstacleAvoidance avoid_;
   TargetTracking tracking_;
-  ObstacleMemory memory_;
   std::mt19937_64 rng_;
 
   Pyramid prev_pyr_, cur_pyr_;
@@ -211,10 +203,6 @@ class Navigator {
   double prev_t_ = 0.0;
   int64_t frame_ = 0;
   int frames_since_avoid_ = 1 << 20;  // frames since the last avoidance frame
-  Pose2 pose_;                        // reckoned from the frames' odometry and heading (or gyro)
-  bool memory_turn_ = false;          // the manoeuvre under way was started by the memory
-  bool pose_lost_ = false;            // a frame came with neither a heading nor a gyro: the
-                                      // yaw is unknown from then on
   std::optional<cv::Point2f> pending_target_;
 
   std::vector<cv::Point2f> features_;  // positions in the previous frame
@@ -241,7 +229,6 @@ class Navigator {
   CornerResult detected_;
   ClusterResult cl_;
   std::vector<ClusterTtc> cttc_;
-  std::vector<FeaturePlace> raised_;      // the places the memory keeps this frame
   std::vector<FeatureTtc> obstacle_ttc_;  // flow_ttc with the features that are not obstacles off
   std::vector<float> ttc_scratch_;
   double last_forward_ = 0.0;  // the forward command of the previous frame

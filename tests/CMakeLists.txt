@@ -24,7 +24,7 @@ endfunction()
 
 roverloop_test(nav_stages_test SOURCES nav/corner_detector_test.cc nav/clusterer_test.cc
                nav/pyramid_lk_test.cc nav/foe_test.cc LIBS roverloop::io)
-roverloop_test(navigator_test SOURCES nav/navigator_test.cc nav/ground_test.cc nav/memory_test.cc LIBS roverloop::io)
+roverloop_test(navigator_test SOURCES nav/navigator_test.cc nav/ground_test.cc LIBS roverloop::io)
 roverloop_test(stats_test SOURCES tools/stats_test.cc ${PROJECT_SOURCE_DIR}/tools/stats.cc
                LIBS roverloop::io)
 roverloop_test(sim_test SOURCES sim/world_test.cc sim/rock_field_test.cc sim/scenario_file_test.cc

@@ -81,7 +81,6 @@ TEST(GroundModel, FitsTheGroundAndPlacesWhatStandsOnIt) {
     const FeaturePlace& r = place[ground + k];
     EXPECT_NEAR(r.height_m, rock_h[k], 0.01);
     EXPECT_NEAR(r.lateral_m, -0.05, 0.005);  // 5 cm left: X is + right
-    EXPECT_NEAR(r.ahead_m, 0.5, 0.01);       // along the ground ahead of the camera
     EXPECT_TRUE(r.obstacle);
   }
   EXPECT_NEAR(place[ground + 3].lateral_m, -0.6, 0.01);
