@@ -41,7 +41,6 @@ struct SweepEpisode {
 struct SweepCli {
   std::vector<std::string> set;  // path.to.field=value
   std::string seeds;             // "A..B" or "a,b,c"; empty: the file's
-  bool empty() const { return set.empty() && seeds.empty(); }
 };
 
 struct SweepSpec {
