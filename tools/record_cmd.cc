@@ -237,12 +237,9 @@ std::vector<Sequence> plan_sequences(const RecordOptions& o) {
       throw InputError("--vary '" + v + "': give path.to.field=v1,v2,...");
     axis(v.substr(0, eq), parse_values("--vary " + v.substr(0, eq), v.substr(eq + 1)));
   }
-  if (!o.seeds.empty()) {  // a range A..B as in sweep files, or a list
+  if (!o.seeds.empty()) {  // a range A..B as in sweep files, or a list, as sweep --seeds
     std::vector<std::string> seeds;
-    if (o.seeds.find("..") != std::string::npos)
-      for (int sd : parse_seeds(o.seeds, "--seeds")) seeds.push_back(std::to_string(sd));
-    else
-      seeds = parse_values("--seeds", o.seeds);
+    for (int sd : parse_seed_option(o.seeds, "--seeds")) seeds.push_back(std::to_string(sd));
     axis("seed", seeds);
   }
   // as --set overrides

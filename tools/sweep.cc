@@ -34,6 +34,19 @@ std::vector<SweepEpisode> SweepSpec::episodes() const {
   return v;
 }
 
+namespace {
+// A seed written out: a whole number 0 .. 2^31 - 1; -1 for anything else.
+int whole_seed(const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno == ERANGE || v < 0 ||
+      v > std::numeric_limits<int>::max())
+    return -1;
+  return static_cast<int>(v);
+}
+}  // namespace
+
 std::vector<int> parse_seeds(const std::string& text, const std::string& where) {
   const size_t dots = text.find("..");
   if (dots == std::string::npos)
@@ -60,16 +73,13 @@ std::vector<int> parse_seed_option(const std::string& text, const std::string& w
   std::set<int> distinct;
   std::istringstream in(text);
   for (std::string item; std::getline(in, item, ',');) {
-    char* end = nullptr;
-    errno = 0;
-    const long long n = std::strtoll(item.c_str(), &end, 10);
-    if (item.empty() || *end != '\0' || errno == ERANGE || n < 0 ||
-        n > std::numeric_limits<int>::max())
+    const int n = whole_seed(item);
+    if (n < 0)
       throw InputError(where + " '" + text + "': '" + item +
                        "' is not a seed; give A..B or a,b,c with whole numbers 0 .. 2147483647");
-    if (!distinct.insert(static_cast<int>(n)).second)
+    if (!distinct.insert(n).second)
       throw InputError(where + " '" + text + "': seed " + item + " is given twice");
-    v.push_back(static_cast<int>(n));
+    v.push_back(n);
   }
   if (v.empty() || text.back() == ',')
     throw InputError(where + " '" + text + "': give A..B or a,b,c");
@@ -140,17 +150,11 @@ void check_grid_size(size_t configurations, size_t values, const YAML::Node& at,
 
 // one seed of a seeds list: a whole number 0 .. 2^31 - 1
 int seed_value(const YAML::Node& n, const std::string& file) {
-  long long v = -1;
-  if (n.IsScalar()) {
-    char* end = nullptr;
-    errno = 0;
-    v = std::strtoll(n.Scalar().c_str(), &end, 10);
-    if (n.Scalar().empty() || *end != '\0' || errno == ERANGE) v = -1;
-  }
-  if (v < 0 || v > std::numeric_limits<int>::max())
+  const int v = n.IsScalar() ? whole_seed(n.Scalar()) : -1;
+  if (v < 0)
     throw InputError(sim::where(file, n) + ": seeds: '" + (n.IsScalar() ? n.Scalar() : "") +
                      "' is not a seed: give whole numbers 0 .. 2147483647");
-  return static_cast<int>(v);
+  return v;
 }
 
 }  // namespace

@@ -171,6 +171,15 @@ TEST(SweepSpec, CommandLineSetAndSeedsJoinTheSweepsIdentity) {
   EXPECT_THROW(roverloop::load_sweep(spec.string(), {{"nav.avoid.no_such=1"}, ""}),
                roverloop::InputError);
 
+  // record --seeds reads the same option, and refuses a bad list before it writes anything
+  {
+    auto [st, out] =
+        run("record " + kPlain + " --seeds 1,x --frames 1 --out " + (d / "rec").string());
+    EXPECT_EQ(st, 2) << out;
+    EXPECT_NE(out.find("'x' is not a seed"), std::string::npos) << out;
+    EXPECT_FALSE(fs::exists(d / "rec"));
+  }
+
   // shards run with them merge into their sweep: merge reads them from the shards' sweep.json
   const std::string cli = " --seeds 1 --set limits.max_time_s=2";
   for (int i = 0; i < 2; ++i) {
