@@ -341,6 +341,41 @@ SweepSpec load_sweep(const std::string& path, const SweepCli& cli) {
   }
 }
 
+bool ran_to_outcome(const nlohmann::json& j) {
+  return j.contains("metrics") && j["metrics"].is_object();
+}
+
+std::string unfinished_note(const std::vector<nlohmann::json>& records) {
+  std::map<std::string, int> kinds;
+  const nlohmann::json* first = nullptr;
+  for (const nlohmann::json& r : records) {
+    if (ran_to_outcome(r)) continue;
+    ++kinds[r["outcome"].get<std::string>()];
+    if (!first || r["index"].get<int>() < (*first)["index"].get<int>()) first = &r;
+  }
+  if (!first) return "";
+  int n = 0;
+  std::string by_kind;
+  for (const auto& [kind, count] : kinds) {
+    n += count;
+    by_kind.append(by_kind.empty() ? "" : ", ").append(kind + " " + std::to_string(count));
+  }
+  // the episode's own words: the first line of its stderr that says what went wrong
+  std::string message = first->value("cause", "");
+  std::istringstream err(first->value("stderr", ""));
+  for (std::string l; std::getline(err, l);)
+    if (l.find("error") != std::string::npos) {
+      message = l;
+      break;
+    }
+  std::ostringstream o;
+  o << "sweep: " << n << " of " << records.size() << " episodes did not run to an outcome ("
+    << by_kind << "); the rates above count them as failures.\n"
+    << "  " << (*first)["key"].get<std::string>() << ": " << message << "\n"
+    << "  Fix the cause and run the same command with --resume: it runs them again.\n";
+  return o.str();
+}
+
 namespace {
 
 struct Row {
@@ -352,9 +387,7 @@ struct Row {
   double scored_distance = 0, flow_over_3px = 0;
 };
 
-// Whether an episode's record is of a simulation that ran to its outcome (a crashed, hung or
-// failed process carries no metrics).
-bool ran(const nlohmann::json& j) { return j.contains("metrics") && j["metrics"].is_object(); }
+bool ran(const nlohmann::json& j) { return ran_to_outcome(j); }
 
 std::vector<Row> rows(const SweepSpec& spec, const std::vector<nlohmann::json>& records) {
   std::vector<Row> r(spec.configs.size());

@@ -99,4 +99,11 @@ std::vector<PairedComparison> paired_comparisons(const SweepSpec& spec,
 // The same as a table for the terminal, with the paired comparisons under it.
 std::string summary_table(const SweepSpec& spec, const std::vector<nlohmann::json>& records);
 
+// Whether an episode record is of a simulation that ran to its outcome: a process that crashed,
+// hung, ran out of memory or failed (a full disk, say) carries no metrics.
+bool ran_to_outcome(const nlohmann::json& record);
+// "" when every episode ran to its outcome; otherwise what did not, by kind, with one episode's
+// message (the first line of its stderr, or its cause) and the fix.
+std::string unfinished_note(const std::vector<nlohmann::json>& records);
+
 }  // namespace roverloop

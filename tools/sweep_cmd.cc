@@ -84,9 +84,13 @@ void append_durably(const fs::path& p, const nlohmann::json& j) {
 
 std::string python() { return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }
 
-void finish(const SweepSpec& spec, const fs::path& dir, const std::vector<nlohmann::json>& recs) {
+// The summary, its table and its plots; the exit status: 1 when an episode did not run to an
+// outcome (said under the table), else 0.
+int finish(const SweepSpec& spec, const fs::path& dir, const std::vector<nlohmann::json>& recs) {
   write_file((dir / "summary.csv").string(), summary_csv(spec, recs));
   std::cout << summary_table(spec, recs);
+  const std::string unfinished = unfinished_note(recs);
+  std::cout << unfinished;
   const std::string script = std::string(ROVERLOOP_SOURCE_DIR) + "/tools/sweep_plot.py";
   const std::string cmd =
       python() + " " + script + " " + (dir / "summary.csv").string() + " " + dir.string() + " 2>&1";
@@ -95,6 +99,7 @@ void finish(const SweepSpec& spec, const fs::path& dir, const std::vector<nlohma
               st == 0 ? ", success_rate.png, outcomes.png"
                       : " (no plots: python3-matplotlib is missing; apt-get install "
                         "python3-matplotlib)");
+  return unfinished.empty() ? 0 : 1;
 }
 
 void print_plan(const SweepSpec& spec, size_t all, size_t mine, int shard, int shards, int jobs) {
@@ -237,6 +242,17 @@ int run_sweep(const SweepOptions& o) {
   }
   std::vector<nlohmann::json> records = open_output(o, spec, shard, shards, all.size());
   const fs::path dir(o.out), log = dir / "episodes.jsonl";
+  // a resumed sweep runs again the episodes that did not run to an outcome (the disk was full,
+  // a crash has been fixed): their records leave the log first
+  const size_t recorded = records.size();
+  std::erase_if(records, [](const nlohmann::json& r) { return !ran_to_outcome(r); });
+  if (records.size() < recorded) {
+    OutputFile out(log.string());
+    for (const nlohmann::json& r : records) out << r.dump() << "\n";
+    out.commit();
+    std::fprintf(stderr, "sweep: %zu episode(s) that did not run to an outcome run again\n",
+                 recorded - records.size());
+  }
   std::map<std::string, bool> done;
   for (const auto& r : records) done[r["key"]] = true;
   std::vector<SweepEpisode> todo;
@@ -285,8 +301,7 @@ int run_sweep(const SweepOptions& o) {
   });
   progress.end();
   fs::remove_all(cache, ec);
-  finish(spec, dir, records);
-  return 0;
+  return finish(spec, dir, records);
 }
 
 int run_merge(const SweepOptions& o) {
@@ -343,8 +358,8 @@ int run_merge(const SweepOptions& o) {
                                              {"hash", hash},
                                              {"merged_from", o.merge_dirs},
                                              {"episodes", total}});
-  finish(spec, dir, records);
-  return by_index.size() == total ? 0 : 1;
+  const int unfinished = finish(spec, dir, records);
+  return by_index.size() == total ? unfinished : 1;
 }
 
 }  // namespace
@@ -357,7 +372,8 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   c->add_option("--out", o->out, "output folder: episodes.jsonl, summary.csv, plots");
   c->add_option("-j,--jobs", o->jobs, "episodes at once (default: all cores)")
       ->check(finite_in(0, SweepOptions::kMaxJobs));
-  c->add_flag("--resume", o->resume, "run only the episodes missing from --out");
+  c->add_flag("--resume", o->resume,
+              "run only the episodes missing from --out, and those that did not run to an outcome");
   c->add_flag("!--no-bake-cache", o->bake_cache,
               "bake the camera's light in every episode (by default the configurations of one "
               "world share it, through --out's bake-cache/, removed at the end)");

@@ -1,6 +1,7 @@
 // Sweeps: Wilson intervals against known values, sweep files rejected before anything runs, and
 // end to end: --jobs 1 and 2 and shards merged give one summary; kill -9 then --resume loses and
-// doubles nothing; a crashing or hanging episode is recorded and the sweep completes.
+// doubles nothing; a crashing or hanging episode is recorded, the sweep completes and fails, and
+// --resume runs it again.
 #include "tools/sweep.h"
 
 #include <gtest/gtest.h>
@@ -50,8 +51,8 @@ fs::path small_spec(const fs::path& d, const std::string& extra = "") {
 }
 
 // An episode launcher (sweep --launcher) that fails as told for some seeds and runs the others
-// as given: "crash" dies of SIGABRT, "hang" never returns, "blowup" asks for a 500 m terrain at
-// 2 cm (a 5 GB height map).
+// as given: "crash" dies of SIGABRT, "hang" never returns, "nospace" fails as `run` does on a full
+// disk, "blowup" asks for a 500 m terrain at 2 cm (a 5 GB height map).
 std::string failing_launcher(const fs::path& d, const std::map<int, std::string>& what) {
   const fs::path p = d / "launcher.sh";
   std::ofstream f(p);
@@ -60,6 +61,9 @@ std::string failing_launcher(const fs::path& d, const std::map<int, std::string>
     f << "  *\" seed=" << seed << " \"*) ";
     if (how == "crash") f << "kill -ABRT $$ ;;\n";
     if (how == "hang") f << "exec sleep 100000 ;;\n";
+    if (how == "nospace")
+      f << "echo 'roverloop: error: out/perception.jsonl: cannot write (No space left on "
+           "device)' >&2; exit 2 ;;\n";
     if (how == "blowup")
       f << "exec \"$@\" --set world.terrain.size_m=500 --set world.terrain.spacing_m=0.02 "
            "--set limits.memory_mb=1e6 ;;\n";
@@ -251,7 +255,10 @@ TEST(Sweep, ACrashingOrHangingEpisodeIsRecordedAndTheSweepCompletes) {
   const fs::path spec = small_spec(d, "timeout_s: 5\n");
   auto [st, out] = run("sweep " + spec.string() + " --jobs 2 --out " + (d / "o2").string() +
                        failing_launcher(d, {{1, "crash"}, {2, "hang"}}));
-  ASSERT_EQ(st, 0) << out;
+  EXPECT_EQ(st, 1) << "episodes that did not run to an outcome fail the sweep: " << out;
+  EXPECT_NE(out.find("18 of 36 episodes did not run to an outcome (crash 9, hang 9)"),
+            std::string::npos)
+      << out;
   std::ifstream in(d / "o2" / "episodes.jsonl");
   int crash = 0, hang = 0, n = 0;
   for (std::string l; std::getline(in, l); ++n) {
@@ -270,6 +277,39 @@ TEST(Sweep, ACrashingOrHangingEpisodeIsRecordedAndTheSweepCompletes) {
   EXPECT_EQ(hang, 9);
   EXPECT_NE(slurp(d / "o2" / "summary.csv").find(",0.5000,"), std::string::npos)
       << "other outcomes (crash, hang): 2 of the 4 seeds of each configuration";
+
+  // the cause fixed (here: no failing launcher), --resume runs those 18 again and only those
+  auto [st2, out2] =
+      run("sweep " + spec.string() + " --jobs 2 --resume --out " + (d / "o2").string());
+  EXPECT_EQ(st2, 0) << out2;
+  EXPECT_NE(out2.find("18 episode(s) that did not run to an outcome run again"), std::string::npos)
+      << out2;
+  EXPECT_NE(out2.find("18 to run"), std::string::npos) << out2;
+  std::ifstream again(d / "o2" / "episodes.jsonl");
+  std::set<std::string> keys;
+  for (std::string l; std::getline(again, l);) {
+    const nlohmann::json r = nlohmann::json::parse(l);
+    EXPECT_TRUE(r.contains("metrics")) << "every episode ran to an outcome: " << l;
+    keys.insert(r["key"]);
+  }
+  EXPECT_EQ(keys.size(), 36u);
+}
+
+// Episodes that fail to write their outputs (a full disk): the sweep says so under its table, with
+// the first episode's own message and the fix, and fails.
+TEST(Sweep, EpisodesThatCannotWriteAreNamedAndFailTheSweep) {
+  const fs::path d = dir("unwritable");
+  const fs::path spec = small_spec(d);
+  auto [st, out] = run("sweep " + spec.string() + " --jobs 2 --out " + (d / "o").string() +
+                       failing_launcher(d, {{2, "nospace"}}));
+  EXPECT_EQ(st, 1) << out;
+  EXPECT_NE(out.find("9 of 36 episodes did not run to an outcome (error 9)"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("c0000-s0002: roverloop: error: out/perception.jsonl: cannot write (No space "
+                     "left on device)"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("with --resume: it runs them again"), std::string::npos) << out;
 }
 
 TEST(Sweep, AnEpisodeThatBlowsUpItsMemoryIsRecordedAsOutOfMemory) {
@@ -277,7 +317,7 @@ TEST(Sweep, AnEpisodeThatBlowsUpItsMemoryIsRecordedAsOutOfMemory) {
   const fs::path spec = small_spec(d);
   auto [st, out] = run("sweep " + spec.string() + " --jobs 2 --memory-limit-mb 1024 --out " +
                        (d / "o").string() + failing_launcher(d, {{3, "blowup"}}));
-  ASSERT_EQ(st, 0) << out;
+  EXPECT_EQ(st, 1) << "out-of-memory episodes fail the sweep: " << out;
   std::ifstream in(d / "o" / "episodes.jsonl");
   int oom = 0, n = 0;
   for (std::string l; std::getline(in, l); ++n) {
@@ -350,7 +390,7 @@ TEST(Sweep, AForkedEpisodeThatBlowsUpItsMemoryIsRecordedAsOutOfMemory) {
                       << "      camera.shadow_map_px=0, limits.memory_mb=1e6]\n";
   auto [st, out] = run("sweep " + spec.string() + " --jobs 2 --memory-limit-mb 1024 --out " +
                        (d / "o").string());
-  ASSERT_EQ(st, 0) << out;
+  EXPECT_EQ(st, 1) << "out-of-memory episodes fail the sweep: " << out;
   std::ifstream in(d / "o" / "episodes.jsonl");
   int oom = 0, n = 0;
   for (std::string l; std::getline(in, l); ++n) {
