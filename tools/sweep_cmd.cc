@@ -102,6 +102,21 @@ int finish(const SweepSpec& spec, const fs::path& dir, const std::vector<nlohman
   return unfinished.empty() ? 0 : 1;
 }
 
+// The perception logs of `n` of the sweep's `all` episodes, MB at most (SweepSpec::score_log_mb).
+double score_log_mb(const SweepSpec& spec, size_t n, size_t all) {
+  return spec.score_log_mb * static_cast<double>(n) / static_cast<double>(std::max<size_t>(1, all));
+}
+
+// "850 MB", "21.1 GB"
+std::string size_text(double mb) {
+  char b[32];
+  if (mb < 1000)
+    std::snprintf(b, sizeof b, "%.0f MB", mb);
+  else
+    std::snprintf(b, sizeof b, "%.1f GB", mb / 1000);
+  return b;
+}
+
 void print_plan(const SweepSpec& spec, size_t all, size_t mine, int shard, int shards, int jobs) {
   // closed loop on this machine: ~12x real time per core (docs/benchmarks.md)
   const double est_s = static_cast<double>(mine) * spec.max_time_s / 12.0 / jobs;
@@ -112,6 +127,26 @@ void print_plan(const SweepSpec& spec, size_t all, size_t mine, int shard, int s
       "\nat most %.0f s per episode of simulated time; estimate <= %.1f min with %d jobs "
       "at ~12x real time per core (episodes that end early take less)\n",
       spec.max_time_s, est_s / 60, jobs);
+  if (spec.score)
+    std::printf("score: true keeps each episode's perception log: at most about %s in all\n",
+                size_text(score_log_mb(spec, mine, all)).c_str());
+}
+
+// A scored sweep whose perception logs may not fit on the output's disk says so before it runs
+// (it runs all the same: most episodes end before their limit).
+void warn_if_short_of_space(const SweepSpec& spec, const fs::path& dir, size_t to_run) {
+  std::error_code ec;
+  const fs::space_info space = fs::space(dir, ec);
+  const double need_mb = score_log_mb(spec, to_run, spec.episodes().size());
+  const double free_mb = static_cast<double>(space.available) / 1e6;
+  if (!spec.score || ec || need_mb <= free_mb) return;
+  std::fprintf(stderr,
+               "sweep: warning: score: true keeps each episode's perception log, up to about %s "
+               "for these %zu episodes (%.0f MB per simulated minute with vision, %.0f with the "
+               "oracle), and %s has %s free; if it fills, the episodes after that fail, and "
+               "--resume runs them again once there is room\n",
+               size_text(need_mb).c_str(), to_run, SweepSpec::kScoreLogMbPerMin,
+               SweepSpec::kOracleScoreLogMbPerMin, dir.c_str(), size_text(free_mb).c_str());
 }
 
 // The output folder checked to be this sweep's (or new) and labelled with it; returns the
@@ -264,6 +299,7 @@ int run_sweep(const SweepOptions& o) {
   fs::remove_all(cache, ec);  // a cache is one sweep's (another build may have written it)
   std::fprintf(stderr, "sweep %s: %zu episodes in this shard, %zu done, %zu to run, %d at a time\n",
                spec.name.c_str(), mine.size(), mine.size() - todo.size(), todo.size(), jobs);
+  warn_if_short_of_space(spec, dir, todo.size());
 
   // meshes, GL context and programs made once here, not once per forked episode (a scenario
   // that does not load is its episodes' error)
