@@ -391,8 +391,6 @@ struct Row {
   double scored_distance = 0, flow_over_3px = 0;
 };
 
-bool ran(const nlohmann::json& j) { return ran_to_outcome(j); }
-
 std::vector<Row> rows(const SweepSpec& spec, const std::vector<nlohmann::json>& records) {
   std::vector<Row> r(spec.configs.size());
   // records sorted by episode index: sums in one order whatever the order of completion
@@ -410,7 +408,7 @@ std::vector<Row> rows(const SweepSpec& spec, const std::vector<nlohmann::json>& 
     x.timeout += o == "timeout";
     x.stuck += o == "stuck";
     x.other += o != "success" && o != "collision" && o != "timeout" && o != "stuck";
-    if (ran(*j)) {
+    if (ran_to_outcome(*j)) {
       const auto& m = (*j)["metrics"];
       x.distance += m["distance_m"].get<double>();
       x.speed += m["speed_m_per_h"].get<double>();
@@ -476,7 +474,7 @@ std::vector<PairedComparison> paired_comparisons(const SweepSpec& spec,
   // seed -> success, per configuration, for the episodes that ran to an outcome
   std::vector<std::map<int, bool>> success(spec.configs.size());
   for (const auto& j : records)
-    if (ran(j))
+    if (ran_to_outcome(j))
       success.at(static_cast<size_t>(j["config"].get<int>()))[j["seed"].get<int>()] =
           j["outcome"] == "success";
   for (const SweepConfig& c : spec.configs) {

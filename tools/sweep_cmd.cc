@@ -134,10 +134,10 @@ void print_plan(const SweepSpec& spec, size_t all, size_t mine, int shard, int s
 
 // A scored sweep whose perception logs may not fit on the output's disk says so before it runs
 // (it runs all the same: most episodes end before their limit).
-void warn_if_short_of_space(const SweepSpec& spec, const fs::path& dir, size_t to_run) {
+void warn_if_short_of_space(const SweepSpec& spec, const fs::path& dir, size_t to_run, size_t all) {
   std::error_code ec;
   const fs::space_info space = fs::space(dir, ec);
-  const double need_mb = score_log_mb(spec, to_run, spec.episodes().size());
+  const double need_mb = score_log_mb(spec, to_run, all);
   const double free_mb = static_cast<double>(space.available) / 1e6;
   if (!spec.score || ec || need_mb <= free_mb) return;
   std::fprintf(stderr,
@@ -282,9 +282,7 @@ int run_sweep(const SweepOptions& o) {
   const size_t recorded = records.size();
   std::erase_if(records, [](const nlohmann::json& r) { return !ran_to_outcome(r); });
   if (records.size() < recorded) {
-    OutputFile out(log.string());
-    for (const nlohmann::json& r : records) out << r.dump() << "\n";
-    out.commit();
+    write_episode_log(log, records);
     std::fprintf(stderr, "sweep: %zu episode(s) that did not run to an outcome run again\n",
                  recorded - records.size());
   }
@@ -299,7 +297,7 @@ int run_sweep(const SweepOptions& o) {
   fs::remove_all(cache, ec);  // a cache is one sweep's (another build may have written it)
   std::fprintf(stderr, "sweep %s: %zu episodes in this shard, %zu done, %zu to run, %d at a time\n",
                spec.name.c_str(), mine.size(), mine.size() - todo.size(), todo.size(), jobs);
-  warn_if_short_of_space(spec, dir, todo.size());
+  warn_if_short_of_space(spec, dir, todo.size(), all.size());
 
   // meshes, GL context and programs made once here, not once per forked episode (a scenario
   // that does not load is its episodes' error)
@@ -381,14 +379,8 @@ int run_merge(const SweepOptions& o) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   std::vector<nlohmann::json> records;
-  {
-    OutputFile out((dir / "episodes.jsonl").string());
-    for (const auto& [i, r] : by_index) {
-      out << r.dump() << "\n";
-      records.push_back(r);
-    }
-    out.commit();
-  }
+  for (const auto& [i, r] : by_index) records.push_back(r);
+  write_episode_log(dir / "episodes.jsonl", records);
   write_json((dir / "sweep.json").string(), {{"name", spec.name},
                                              {"file", file},
                                              {"hash", hash},

@@ -82,13 +82,17 @@ EpisodeLog read_episode_log(const fs::path& path, bool repair) {
   in.close();
   EpisodeLog log = parse_episode_log(text, path.string());
   if (repair && log.duplicates > 0) {
-    OutputFile out(path.string());
-    for (const nlohmann::json& r : log.records) out << r.dump() << "\n";
-    out.commit();
+    write_episode_log(path, log.records);
   } else if (repair && log.torn_bytes > 0) {
     fs::resize_file(path, text.size() - log.torn_bytes);
   }
   return log;
+}
+
+void write_episode_log(const fs::path& path, const std::vector<nlohmann::json>& records) {
+  OutputFile out(path.string());
+  for (const nlohmann::json& r : records) out << r.dump() << "\n";
+  out.commit();
 }
 
 void check_episode_log(const SweepSpec& spec, const EpisodeLog& log, const std::string& file) {

@@ -30,6 +30,10 @@ EpisodeLog parse_episode_log(std::string_view text, const std::string& file);
 // file and dropped duplicates are removed from it (rewritten atomically).
 EpisodeLog read_episode_log(const std::filesystem::path& path, bool repair);
 
+// Writes `records` to `path` as the whole log, one line each, atomically.
+void write_episode_log(const std::filesystem::path& path,
+                       const std::vector<nlohmann::json>& records);
+
 // Every record must be an episode of `spec` that ran with the configuration it resolves to now
 // (its config_hash): otherwise an InputError naming the file and line, the episode, the base
 // scenario and the fix (the sweep file or a base scenario changed since it ran, or the folder
