@@ -2,7 +2,7 @@
 # 50-degree field of view), tilted 17 degrees down (the lowest row meets the ground 0.36 m from
 # the camera, not 0.43 m) and a 65-degree field of view. The navigator is given the camera it
 # has (episode set-up). Nominal field, tuning seeds 0..99, not scored (600 episodes, about
-# 40 minutes on 2 cores). Result: docs/navigator.md, section 6 ("The camera's geometry").
+# 20 minutes on 2 cores). Result: docs/navigator.md, section 6 ("The camera's geometry").
 name: camera_geometry
 scenarios: [../nominal_field.yaml]
 grid:
