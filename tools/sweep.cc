@@ -264,10 +264,11 @@ void resolve_configurations(const std::vector<std::string>& scenarios,
                          " does not load: " + e.what());
       }
       spec.max_time_s = std::max(spec.max_time_s, s.limits.max_time_s);
-      if (spec.score)
-        spec.score_log_mb += static_cast<double>(spec.seeds.size()) * s.limits.max_time_s / 60 *
-                             (s.nav.perception == "oracle" ? SweepSpec::kOracleScoreLogMbPerMin
-                                                           : SweepSpec::kScoreLogMbPerMin);
+      spec.log_mb += static_cast<double>(spec.seeds.size()) *
+                     (s.limits.max_time_s / 60 *
+                          (s.nav.perception == "oracle" ? SweepSpec::kOracleLogMbPerMin
+                                                        : SweepSpec::kLogMbPerMin) +
+                      SweepSpec::kEpisodeFolderMb);
       s.seed = 0;  // each episode sets its own
       const std::string hash =
           hash_hex(sim::dump_scenario(s) + (spec.score ? "run: --score\n" : "run:\n"));

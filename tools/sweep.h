@@ -63,12 +63,15 @@ struct SweepSpec {
   static constexpr double kMaxEpisodes = 1000000;
   bool score = false;     // episodes run with the perception scorecard (run --score)
   double max_time_s = 0;  // the longest episode limit over the configurations (for --plan)
-  // with score: the perception logs of every episode run to its time limit, MB (an upper
-  // bound: episodes that end early write less)
-  double score_log_mb = 0;
-  // a scored episode's perception.jsonl per simulated minute, MB, as measured on the rock field
-  // (docs/sweeps.md): the navigator's own features, and the oracle's denser grid
-  static constexpr double kScoreLogMbPerMin = 8, kOracleScoreLogMbPerMin = 80;
+  // the episode folders of every episode run to its time limit, MB (an upper bound: episodes
+  // that end early write less)
+  double log_mb = 0;
+  // an episode's perception.jsonl per simulated minute, MB, as measured on the rock field with
+  // the scorecard (docs/sweeps.md; without it an episode writes about four fifths of that): the
+  // navigator's own features, and the oracle's denser grid
+  static constexpr double kLogMbPerMin = 8, kOracleLogMbPerMin = 80;
+  // the rest of an episode's folder (its map.png, trajectory and summary), MB
+  static constexpr double kEpisodeFolderMb = 1;
   std::vector<SweepEpisode> episodes() const;
 };
 

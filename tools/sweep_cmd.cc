@@ -102,9 +102,9 @@ int finish(const SweepSpec& spec, const fs::path& dir, const std::vector<nlohman
   return unfinished.empty() ? 0 : 1;
 }
 
-// The perception logs of `n` of the sweep's `all` episodes, MB at most (SweepSpec::score_log_mb).
-double score_log_mb(const SweepSpec& spec, size_t n, size_t all) {
-  return spec.score_log_mb * static_cast<double>(n) / static_cast<double>(std::max<size_t>(1, all));
+// The episode folders of `n` of the sweep's `all` episodes, MB at most (SweepSpec::log_mb).
+double log_mb(const SweepSpec& spec, size_t n, size_t all) {
+  return spec.log_mb * static_cast<double>(n) / static_cast<double>(std::max<size_t>(1, all));
 }
 
 // "850 MB", "21.1 GB"
@@ -127,26 +127,26 @@ void print_plan(const SweepSpec& spec, size_t all, size_t mine, int shard, int s
       "\nat most %.0f s per episode of simulated time; estimate <= %.1f min with %d jobs "
       "at ~12x real time per core (episodes that end early take less)\n",
       spec.max_time_s, est_s / 60, jobs);
-  if (spec.score)
-    std::printf("score: true keeps each episode's perception log: at most about %s in all\n",
-                size_text(score_log_mb(spec, mine, all)).c_str());
+  std::printf("each episode keeps its folder (its perception log, map and trajectory): at most "
+              "about %s in all\n",
+              size_text(log_mb(spec, mine, all)).c_str());
 }
 
-// A scored sweep whose perception logs may not fit on the output's disk says so before it runs
-// (it runs all the same: most episodes end before their limit).
+// A sweep whose episode folders may not fit on the output's disk says so before it runs (it runs
+// all the same: most episodes end before their limit).
 void warn_if_short_of_space(const SweepSpec& spec, const fs::path& dir, size_t to_run, size_t all) {
   std::error_code ec;
   const fs::space_info space = fs::space(dir, ec);
-  const double need_mb = score_log_mb(spec, to_run, all);
+  const double need_mb = log_mb(spec, to_run, all);
   const double free_mb = static_cast<double>(space.available) / 1e6;
-  if (!spec.score || ec || need_mb <= free_mb) return;
+  if (ec || need_mb <= free_mb) return;
   std::fprintf(stderr,
-               "sweep: warning: score: true keeps each episode's perception log, up to about %s "
-               "for these %zu episodes (%.0f MB per simulated minute with vision, %.0f with the "
-               "oracle), and %s has %s free; if it fills, the episodes after that fail, and "
-               "--resume runs them again once there is room\n",
-               size_text(need_mb).c_str(), to_run, SweepSpec::kScoreLogMbPerMin,
-               SweepSpec::kOracleScoreLogMbPerMin, dir.c_str(), size_text(free_mb).c_str());
+               "sweep: warning: each episode keeps its perception log, up to about %s for these "
+               "%zu episodes (%.0f MB per simulated minute with vision, %.0f with the oracle), "
+               "and %s has %s free; if it fills, the episodes after that fail, and --resume runs "
+               "them again once there is room\n",
+               size_text(need_mb).c_str(), to_run, SweepSpec::kLogMbPerMin,
+               SweepSpec::kOracleLogMbPerMin, dir.c_str(), size_text(free_mb).c_str());
 }
 
 // The output folder checked to be this sweep's (or new) and labelled with it; returns the

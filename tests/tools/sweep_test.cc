@@ -118,19 +118,21 @@ TEST(SweepSpec, BadSweepFilesAreRejectedBeforeAnythingRuns) {
   EXPECT_FALSE(fs::exists(d / "o"));
 }
 
-// A scored sweep knows how large its perception logs can grow: 8 MB per simulated minute with
-// vision and 80 with the oracle, for every episode run to its limit; --plan says so.
-TEST(SweepSpec, AScoredSweepEstimatesItsLogs) {
+// A sweep knows how large its episode folders can grow, scored or not: 8 MB per simulated minute
+// of perception log with vision and 80 with the oracle, and 1 MB for the rest of each folder, for
+// every episode run to its limit; --plan says so.
+TEST(SweepSpec, ASweepEstimatesItsEpisodeFolders) {
   const fs::path d = dir("logsize");
   const fs::path vision = small_spec(d, "score: true\n");  // 9 configurations x 4 seeds x 2.5 s
-  EXPECT_NEAR(roverloop::load_sweep(vision.string()).score_log_mb, 36 * 2.5 / 60 * 8, 1e-9);
-  EXPECT_NEAR(roverloop::load_sweep(vision.string(), {{"nav.perception=oracle"}, ""}).score_log_mb,
-              36 * 2.5 / 60 * 80, 1e-9);
-  EXPECT_EQ(roverloop::load_sweep(small_spec(dir("logsize_unscored")).string()).score_log_mb, 0)
-      << "not scored";
+  EXPECT_NEAR(roverloop::load_sweep(vision.string()).log_mb, 36 * (2.5 / 60 * 8 + 1), 1e-9);
+  EXPECT_NEAR(roverloop::load_sweep(vision.string(), {{"nav.perception=oracle"}, ""}).log_mb,
+              36 * (2.5 / 60 * 80 + 1), 1e-9);
+  EXPECT_NEAR(roverloop::load_sweep(small_spec(dir("logsize_unscored")).string()).log_mb,
+              36 * (2.5 / 60 * 8 + 1), 1e-9)
+      << "an episode keeps its perception log without the scorecard too";
   auto [st, out] = run("sweep " + vision.string() + " --plan");
   EXPECT_EQ(st, 0) << out;
-  EXPECT_NE(out.find("perception log: at most about 12 MB in all"), std::string::npos) << out;
+  EXPECT_NE(out.find("at most about 48 MB in all"), std::string::npos) << out;
 }
 
 TEST(Sweep, JobsAndShardsGiveTheSameSummary) {
