@@ -127,9 +127,10 @@ void print_plan(const SweepSpec& spec, size_t all, size_t mine, int shard, int s
       "\nat most %.0f s per episode of simulated time; estimate <= %.1f min with %d jobs "
       "at ~12x real time per core (episodes that end early take less)\n",
       spec.max_time_s, est_s / 60, jobs);
-  std::printf("each episode keeps its folder (its perception log, map and trajectory): at most "
-              "about %s in all\n",
-              size_text(log_mb(spec, mine, all)).c_str());
+  std::printf(
+      "each episode keeps its folder (its perception log, map and trajectory): at most "
+      "about %s in all\n",
+      size_text(log_mb(spec, mine, all)).c_str());
 }
 
 // A sweep whose episode folders may not fit on the output's disk says so before it runs (it runs
