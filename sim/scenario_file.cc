@@ -35,12 +35,20 @@ namespace {
 constexpr size_t kMaxNodes = 200000;
 // A base chain deeper than this is a mistake (or a loop through differently named paths).
 constexpr size_t kMaxBaseDepth = 8;
+// A scenario nests a few levels; deeper is an alias inside its own anchor (a mapping that holds
+// itself), a tree without end that a walk would follow until the stack overflows.
+constexpr size_t kMaxNesting = 64;
 
-void check_unique_keys(const YAML::Node& node, const std::string& file, size_t& nodes) {
+void check_unique_keys(const YAML::Node& node, const std::string& file, size_t& nodes,
+                       size_t depth) {
   if (++nodes > kMaxNodes)
     throw ScenarioError(file + ": more than " + std::to_string(kMaxNodes) +
                         " YAML nodes once anchors and aliases (&name, *name) are expanded; a "
                         "scenario needs no aliases: write the values out");
+  if (depth > kMaxNesting)
+    throw ScenarioError(where(file, node) + ": nested more than " + std::to_string(kMaxNesting) +
+                        " levels deep, which an alias inside its own anchor (&name ... *name) "
+                        "does; a scenario needs no aliases: write the values out");
   if (node.IsMap()) {
     std::map<std::string, YAML::Mark> seen;
     for (auto it = node.begin(); it != node.end(); ++it) {
@@ -50,10 +58,10 @@ void check_unique_keys(const YAML::Node& node, const std::string& file, size_t& 
         throw ScenarioError(where(file, it->first) + ": key '" + key +
                             "' appears a second time in this mapping (first at line " +
                             std::to_string(first->second.line + 1) + "); keep one of them");
-      check_unique_keys(it->second, file, nodes);
+      check_unique_keys(it->second, file, nodes, depth + 1);
     }
   } else if (node.IsSequence()) {
-    for (const YAML::Node& item : node) check_unique_keys(item, file, nodes);
+    for (const YAML::Node& item : node) check_unique_keys(item, file, nodes, depth + 1);
   }
 }
 
@@ -61,7 +69,7 @@ void check_unique_keys(const YAML::Node& node, const std::string& file, size_t& 
 
 void check_unique_keys(const YAML::Node& node, const std::string& file) {
   size_t nodes = 0;
-  check_unique_keys(node, file, nodes);
+  check_unique_keys(node, file, nodes, 0);
 }
 
 namespace {

@@ -233,5 +233,18 @@ TEST(ScenarioFile, AliasesThatExpandExponentiallyAreRefusedNotWalked) {
       << error_of(plain, {"world.rocks=" + value});
 }
 
+// A mapping that holds itself (an alias inside its own anchor) is a tree without end: refused
+// with the file and the line, not walked until the stack overflows.
+TEST(ScenarioFile, AnAliasInsideItsOwnAnchorIsRefusedNotWalked) {
+  const std::string p = write("loop.yaml", " &0\nt: *0\nseed: 1\n");
+  const std::string e = error_of(p);
+  EXPECT_NE(e.find("loop.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("an alias inside its own anchor"), std::string::npos) << e;
+  const std::string plain = write("plain_loop.yaml", "seed: 1\n");
+  EXPECT_NE(error_of(plain, {"world.rocks=&r {a: *r}"}).find("an alias inside its own anchor"),
+            std::string::npos)
+      << error_of(plain, {"world.rocks=&r {a: *r}"});
+}
+
 }  // namespace
 }  // namespace roverloop::sim
