@@ -18,6 +18,10 @@ void check_rules(const CornerParams& p, const std::string& prefix) {
                                 " must be odd");
 }
 
+namespace {
+constexpr int kCellCap = 4;  // points md apart that one cell of side md can hold
+}  // namespace
+
 CornerDetector::CornerDetector(const CornerParams& params) : p_(params) {}
 
 void CornerDetector::reserve(size_t max_new, CornerResult& out) {
@@ -33,6 +37,13 @@ void CornerDetector::eigen_map(const cv::Mat& gray) {
   ixy_.create(h, w, CV_32F);
   iyy_.create(h, w, CV_32F);
   eig_.create(h, w, CV_32F);
+  if (p_.min_distance_px >= 1) {  // detect's spacing cells, reserved before any corner is found
+    const float md = static_cast<float>(p_.min_distance_px);
+    const size_t cells = static_cast<size_t>(std::ceil(static_cast<float>(w) / md)) *
+                         static_cast<size_t>(std::ceil(static_cast<float>(h) / md));
+    grid_count_.reserve(cells);
+    grid_points_.reserve(cells * kCellCap);
+  }
   gradient_products(gray);
   min_eigenvalues(w, h);
 }
@@ -300,8 +311,7 @@ void CornerDetector::detect(const cv::Mat& gray, CornerResult& out,
     }
     return;
   }
-  // greedy spacing with a grid of cells of side md: a cell holds at most 4 points md apart
-  constexpr int kCellCap = 4;
+  // greedy spacing with a grid of cells of side md: a cell holds at most kCellCap points md apart
   const int gw = static_cast<int>(std::ceil(static_cast<float>(w) / md));
   const int gh = static_cast<int>(std::ceil(static_cast<float>(h) / md));
   grid_count_.assign(static_cast<size_t>(gw) * gh, 0);

@@ -74,9 +74,11 @@ Navigator::Navigator(const NavParams& params)
   d_.tracked_from.reserve(n);
   d_.flow_ttc.reserve(n);
   d_.flow_cluster.reserve(n);
+  d_.flow_place.reserve(n);
   const size_t k = static_cast<size_t>(p_.clusters.clusters);
   views_.reserve(k);
   ttc_scratch_.reserve(n);
+  obstacle_ttc_.reserve(n);
   cttc_.reserve(k);
   d_.clusters.reserve(k);
   clusterer_.reserve(n, k, cl_);

@@ -175,8 +175,6 @@ void Pyramid::build(const cv::Mat& gray8, int max_level) {
   for (int l = 0; l < levels; ++l) scharr(img_[l], gx_store_[l], gx_[l], gy_store_[l], gy_[l]);
 }
 
-PyramidLk::PyramidLk(const LkParams& params) : p_(params) {}
-
 namespace {
 
 using Lanes = PyramidLk::Lanes;
@@ -220,6 +218,15 @@ void with_constant(int v, F&& f) {
 }
 
 }  // namespace
+
+// The window's buffers at their size now (the window's side fixes it), so that no call allocates.
+PyramidLk::PyramidLk(const LkParams& params) : p_(params) {
+  const int side = 2 * (p_.window_px / 2) + 1;
+  const size_t size = static_cast<size_t>(side) * ((side + kLanes - 1) / kLanes);
+  t_.resize(size);
+  tx_.resize(size);
+  ty_.resize(size);
+}
 
 void PyramidLk::track(const Pyramid& prev, const Pyramid& cur, const std::vector<cv::Point2f>& from,
                       std::vector<cv::Point2f>& to, std::vector<TrackStatus>& status,

@@ -294,6 +294,26 @@ TEST(Navigator, AWarmRobustNavigatorWithGyroHeadingAndOdometryAllocatesNothing) 
   }
 }
 
+// Warmed on frames with nothing to track, the navigator allocates nothing when texture appears
+// either: every buffer is reserved at its largest size up front, not grown by the frames seen.
+TEST(Navigator, AWarmRobustNavigatorAllocatesNothingWhenTextureAppears) {
+  const synth::SceneRenderer r(synth::rock_on_left_scene(-1));
+  const auto frames = render(r, 30);
+  NavParams p;
+  ASSERT_TRUE(nav_preset("robust", p));
+  Navigator nav(p);
+  const cv::Mat blank(frames[0].size(), CV_8UC1, cv::Scalar(128));
+  auto frame = [&](const cv::Mat& g, int i) {
+    return Frame{g, i / 7.0, cv::Vec3d(0, 0.01, 0), 0.05, 0.2};
+  };
+  for (int i = 0; i < 3; ++i) nav.step(frame(blank, i));
+  const long before = g_allocations.load();
+  size_t most = 0;
+  for (int i = 3; i < 30; ++i) most = std::max(most, nav.step(frame(frames[i], i)).flow.size());
+  EXPECT_GT(most, 50u) << "the texture was tracked";
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
 // The robust preset fills the feature set back to its cap on every frame that lost a track; the
 // paper's tops it up only when fewer than 70 % of its 150 are left, so it runs short in between.
 TEST(Navigator, TheRobustPresetTopsTheFeaturesUpOnEveryFrameThatLostOne) {
