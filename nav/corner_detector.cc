@@ -20,6 +20,12 @@ void check_rules(const CornerParams& p, const std::string& prefix) {
 
 namespace {
 constexpr int kCellCap = 4;  // points md apart that one cell of side md can hold
+
+// The cells of side md (the corners' spacing) that cover a w x h image.
+cv::Size spacing_cells(int w, int h, float md) {
+  return {static_cast<int>(std::ceil(static_cast<float>(w) / md)),
+          static_cast<int>(std::ceil(static_cast<float>(h) / md))};
+}
 }  // namespace
 
 CornerDetector::CornerDetector(const CornerParams& params) : p_(params) {}
@@ -37,10 +43,9 @@ void CornerDetector::eigen_map(const cv::Mat& gray) {
   ixy_.create(h, w, CV_32F);
   iyy_.create(h, w, CV_32F);
   eig_.create(h, w, CV_32F);
-  if (p_.min_distance_px >= 1) {  // detect's spacing cells, reserved before any corner is found
-    const float md = static_cast<float>(p_.min_distance_px);
-    const size_t cells = static_cast<size_t>(std::ceil(static_cast<float>(w) / md)) *
-                         static_cast<size_t>(std::ceil(static_cast<float>(h) / md));
+  const float md = static_cast<float>(p_.min_distance_px);
+  if (md >= 1.f) {  // detect's spacing cells, reserved before any corner is found
+    const size_t cells = static_cast<size_t>(spacing_cells(w, h, md).area());
     grid_count_.reserve(cells);
     grid_points_.reserve(cells * kCellCap);
   }
@@ -312,8 +317,8 @@ void CornerDetector::detect(const cv::Mat& gray, CornerResult& out,
     return;
   }
   // greedy spacing with a grid of cells of side md: a cell holds at most kCellCap points md apart
-  const int gw = static_cast<int>(std::ceil(static_cast<float>(w) / md));
-  const int gh = static_cast<int>(std::ceil(static_cast<float>(h) / md));
+  const cv::Size cells = spacing_cells(w, h, md);
+  const int gw = cells.width, gh = cells.height;
   grid_count_.assign(static_cast<size_t>(gw) * gh, 0);
   grid_points_.resize(static_cast<size_t>(gw) * gh * kCellCap);
   const float md2 = md * md;
