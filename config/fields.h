@@ -35,10 +35,22 @@ struct FieldSpec {
 inline bool in_range(const FieldSpec& s, double v) {
   return std::isfinite(v) && v >= s.min && v <= s.max;
 }
+// A bound as people write it: a whole number in full (2147483647, not 2.14748e+09), any other
+// with up to 6 significant digits.
+inline std::string number_text(double v) {
+  constexpr double kWholeUpTo = 1e15;  // whole numbers a double holds exactly, and then some
+  std::ostringstream os;
+  if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < kWholeUpTo)
+    os << static_cast<long long>(v);
+  else
+    os << v;
+  return os.str();
+}
+
 // What an out-of-range value is told: "is out of range: allowed 0 .. 1 m".
 inline std::string range_rule(const FieldSpec& s) {
   std::ostringstream os;
-  os << "is out of range: allowed " << s.min << " .. " << s.max;
+  os << "is out of range: allowed " << number_text(s.min) << " .. " << number_text(s.max);
   if (*s.unit) os << " " << s.unit;
   return os.str();
 }

@@ -8,11 +8,13 @@
 #include <sstream>
 #include <string>
 
+#include "config/fields.h"
+
 namespace roverloop {
 
 inline CLI::Validator finite_in(double min, double max) {
   std::ostringstream range;
-  range << min << " .. " << max;
+  range << config::number_text(min) << " .. " << config::number_text(max);
   return CLI::Validator(
       [min, max, text = range.str()](std::string& in) -> std::string {
         double v = 0;

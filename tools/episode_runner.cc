@@ -7,6 +7,7 @@
 #include <sstream>
 #include <thread>
 
+#include "config/fields.h"
 #include "sim/process.h"
 #include "sim/renderer.h"
 #include "sim/world.h"
@@ -79,7 +80,8 @@ nlohmann::json episode_record(const EpisodeSpec& e, const ProcessResult& pr) {
   };
   if (pr.timed_out) {
     rec["outcome"] = "hang";
-    rec["cause"] = "no result within the wall-time limit of " + std::to_string(e.timeout_s) + " s";
+    rec["cause"] =
+        "no result within the wall-time limit of " + config::number_text(e.timeout_s) + " s";
   } else if (pr.signal) {
     rec["outcome"] = "crash";
     rec["cause"] = "killed by signal " + std::to_string(pr.signal);

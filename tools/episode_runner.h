@@ -37,6 +37,7 @@ Job episode_job(const EpisodeSpec& e);
 // render on their own thread (LP_NUM_THREADS=0, unless the user set it): with one episode per
 // core that is llvmpipe's fastest.
 int episode_parallelism(int requested);
+constexpr int kMaxJobs = 4096;  // the most episodes at once that -j accepts (0: one per core)
 
 // Readies this process to fork episodes of these scenarios (after episode_parallelism): reads
 // their meshes, and, when the episodes will be forks of it (no launcher), makes the first

@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>  // IMREAD_COLOR (the decoders are in the media module)
 #include <opencv2/imgproc.hpp>
 
+#include "config/fields.h"
 #include "tools/media.h"
 
 namespace roverloop {
@@ -150,7 +151,7 @@ class VideoSource : public FrameSource {
 
 std::unique_ptr<FrameSource> open_source(const std::vector<std::string>& inputs, double fps) {
   if (!(fps > 0))
-    throw InputError("--fps must be greater than 0 (got " + std::to_string(fps) + ")");
+    throw InputError("--fps must be greater than 0 (got " + config::number_text(fps) + ")");
   if (inputs.empty())
     throw InputError("no input given: pass a video file, a folder of images or image files");
   for (const std::string& in : inputs)

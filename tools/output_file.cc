@@ -118,6 +118,23 @@ void OutputFile::fail(const char* what, int err) {
                    "another output folder");
 }
 
+void make_output_folder(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec)
+    throw InputError(dir + ": cannot create the output folder (" + ec.message() +
+                     "); choose another output folder");
+  if (access(dir.c_str(), W_OK | X_OK) != 0)
+    throw InputError(dir + ": cannot write into the output folder (" + std::strerror(errno) +
+                     "); fix its permissions or choose another output folder");
+}
+
+void check_writable(const std::string& path) {
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty()) make_output_folder(parent.string());
+  OutputFile probe(path);  // not committed: its temporary file goes again
+}
+
 void write_file(const std::string& path, std::string_view data, Sync sync) {
   OutputFile f(path, sync);
   f.write(data);

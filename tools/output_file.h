@@ -67,6 +67,15 @@ class OutputFile {
   bool committed_ = false;
 };
 
+// Creates the folder `dir` (and its parents) for a command's outputs, or checks that an existing
+// one can be written into. Throws InputError naming the folder and the system's reason.
+void make_output_folder(const std::string& dir);
+
+// Checks, before any work, that the file `path` can be written later: its folder is created,
+// and a temporary file beside it is opened and removed again (the file itself is not touched).
+// Throws InputError as OutputFile does.
+void check_writable(const std::string& path);
+
 // The whole file at once.
 void write_file(const std::string& path, std::string_view data, Sync sync = Sync::kDurable);
 

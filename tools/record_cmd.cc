@@ -277,11 +277,7 @@ int run_record(const RecordOptions& o, std::string& current_dir) {
   const bool tty = isatty(fileno(stderr));
   nlohmann::json index = nlohmann::json::array();
   for (size_t i = 0; i < seqs.size() && stop_signal() == 0; ++i) {
-    std::error_code ec;
-    fs::create_directories(seqs[i].dir, ec);
-    if (ec)
-      throw InputError(seqs[i].dir.string() + ": cannot create the output folder (" + ec.message() +
-                       ")");
+    make_output_folder(seqs[i].dir.string());
     current_dir = seqs[i].dir.string();
     if (seqs.size() > 1)
       std::fprintf(stderr, "record: sequence %zu/%zu %s\n", i + 1, seqs.size(),

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "sim/random.h"
+#include "tools/cli_checks.h"
 #include "tools/commands.h"
 #include "tools/episode_io.h"
 #include "tools/episode_runner.h"
@@ -22,6 +23,7 @@
 #include "tools/regress_report.h"
 #include "tools/scenario_io.h"
 #include "tools/stats.h"
+#include "tools/sweep.h"
 
 namespace roverloop {
 namespace fs = std::filesystem;
@@ -291,9 +293,11 @@ int run_regress(const RegressOptions& o) {
   std::vector<Case> cases = load_cases(o);
   // the baseline too is read before anything runs: a wrong path costs no suite run
   const nlohmann::json baseline = o.baseline.empty() ? nlohmann::json() : read_baseline(o.baseline);
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec) throw InputError(o.out + ": cannot create the output folder");
+  make_output_folder(o.out);
+  // the reports' places too: a typo there must not cost a whole suite's run
+  if (!o.junit.empty()) check_writable(o.junit);
+  if (!o.save_baseline.empty()) check_writable(o.save_baseline);
+  if (!o.report.empty()) check_writable((fs::path(o.report) / "index.html").string());
   run_cases(o, cases);
   if (!o.baseline.empty()) compare_with_baseline(o.baseline, o.exact, baseline, cases);
   const int failed = print_table(cases);
@@ -327,12 +331,15 @@ void add_regress_command(CLI::App& app, int& exit_code) {
   c->add_option("--out", o->out, "folder for each episode's files and regress.json")
       ->capture_default_str();
   c->add_option("--junit", o->junit, "write a JUnit XML report here");
-  c->add_option("-j,--jobs", o->jobs, "episodes at once (default: all cores)");
+  c->add_option("-j,--jobs", o->jobs, "episodes at once (default: all cores)")
+      ->check(finite_in(0, kMaxJobs));
   c->add_option("--seeds", o->seeds,
                 "run at most this many seeds of each rate expectation (a quick local run)");
   c->add_option("--set", o->set,
                 "override a field in every scenario: path.to.field=value (repeatable)");
-  c->add_option("--timeout", o->timeout_s, "wall-time limit per episode, s")->capture_default_str();
+  c->add_option("--timeout", o->timeout_s, "wall-time limit per episode, s")
+      ->capture_default_str()
+      ->check(finite_in(SweepSpec::kMinTimeoutS, SweepSpec::kMaxTimeoutS));
   c->add_option("--save-baseline", o->save_baseline,
                 "run each scenario over expect.baseline_seeds (default: expect.seeds) and store "
                 "its rates and the gate seeds' per-frame hashes here");

@@ -10,6 +10,7 @@
 #include "sim/world.h"
 #include "tools/commands.h"
 #include "tools/input_error.h"
+#include "tools/run_status.h"
 #include "tools/scenario_io.h"
 #include "tools/sequence_writer.h"
 
@@ -17,6 +18,19 @@ namespace roverloop {
 namespace fs = std::filesystem;
 
 namespace {
+
+// What a render writes in its folder (SequenceWriter's files with its defaults).
+const std::vector<std::string> kRenderOutputs = {"rgb",
+                                                 "gray",
+                                                 "depth",
+                                                 "instances",
+                                                 "flow",
+                                                 "flow_valid",
+                                                 "depth_npy",
+                                                 "poses.txt",
+                                                 "foe_ttc.csv",
+                                                 "camera.yaml",
+                                                 "contact_sheet.png"};
 
 struct RenderOptions {
   std::string scenario = "scenarios/default.yaml";
@@ -37,6 +51,11 @@ int run_render(const RenderOptions& o) {
     throw InputError(o.scenario + ": " + e.what());
   }
   std::printf("GL: %s\n", cam->gl_info().c_str());
+  // an earlier render's frames beyond this one's would pass for this one's
+  const int removed = remove_earlier_outputs(o.out, kRenderOutputs);
+  if (removed)
+    std::fprintf(stderr, "render: removed %d file(s) and folder(s) of an earlier render from %s\n",
+                 removed, o.out.c_str());
   SequenceOptions so;
   so.expected_frames = o.frames;
   SequenceWriter seq(o.out, cam->intrinsics(), so);

@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "config/fields.h"
 #include "nav/navigator.h"
 #include "nav/overlay.h"
 #include "sim/scenario_file.h"
@@ -123,9 +124,10 @@ void set_target(const ReplayOptions& o, cv::Size size, nav::Navigator& navigator
   if (o.target.size() != 2) throw InputError("--target takes X,Y (two numbers)");
   if (o.target[0] < 0 || o.target[1] < 0 || o.target[0] > size.width - 1 ||
       o.target[1] > size.height - 1)
-    throw InputError("--target " + std::to_string(o.target[0]) + "," + std::to_string(o.target[1]) +
-                     " lies outside the " + std::to_string(size.width) + "x" +
-                     std::to_string(size.height) + " image; give a pixel of the first frame");
+    throw InputError("--target " + config::number_text(o.target[0]) + "," +
+                     config::number_text(o.target[1]) + " lies outside the " +
+                     std::to_string(size.width) + "x" + std::to_string(size.height) +
+                     " image; give a pixel of the first frame");
   navigator.set_target(
       cv::Point2f(static_cast<float>(o.target[0]), static_cast<float>(o.target[1])));
 }
@@ -150,8 +152,8 @@ nav::NavParams replay_params(const ReplayOptions& o) {
     nav = load_scenario(o.scenario, o.set, false).nav;
   } else {
     try {
-      const std::vector<sim::ScenarioLayer> defaults{{"--set", YAML::Node(YAML::NodeType::Map)}};
-      NavOnly p = sim::read_scenario<NavOnly>(sim::apply_overrides(defaults, o.set), "--set");
+      const std::vector<sim::ScenarioLayer> defaults{{"replay", YAML::Node(YAML::NodeType::Map)}};
+      NavOnly p = sim::read_scenario<NavOnly>(sim::apply_overrides(defaults, o.set), "replay");
       nav::check(p.nav, "nav");
       nav = p.nav;
     } catch (const sim::ScenarioError& e) {

@@ -29,6 +29,17 @@ int roverloop_main(int argc, char** argv) {
   roverloop::add_render_command(app, exit_code);
   roverloop::add_docs_command(app, exit_code);
   try {
+    if (argc > 1 && argv[1][0] != '-') {  // CLI11 would call a misspelt command missing
+      std::string names;
+      bool known = false;
+      for (const CLI::App* c : app.get_subcommands([](const CLI::App*) { return true; })) {
+        known = known || c->get_name() == argv[1];
+        names += (names.empty() ? "" : ", ") + c->get_name();
+      }
+      if (!known)
+        throw roverloop::InputError(std::string("'") + argv[1] + "' is not a command; the " +
+                                    "commands are " + names + " (roverloop --help)");
+    }
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help and --version end here with status 0; CLI11's own codes for a bad command line

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "config/fields.h"
 #include "nav/overlay.h"
 #include "sim/episode.h"
 #include "sim/scenario_file.h"
@@ -63,9 +64,7 @@ std::string prepare_output(const RunOptions& o, const sim::Scenario& sc) {
       o.out.empty() ? "runs/" + (sc.name.empty() ? fs::path(o.scenario).stem().string() : sc.name) +
                           "-" + std::to_string(sc.seed)
                     : o.out;
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw InputError(out + ": cannot create the output folder (" + ec.message() + ")");
+  make_output_folder(out);
   const int removed = remove_earlier_outputs(
       out, {"summary.json", "trajectory.csv", "perception.jsonl", "map.png", "overlay.mp4",
             "overlay.avi", "overlay.part.mp4", "overlay.part.avi"});
@@ -222,7 +221,7 @@ int run_run(const RunOptions& o, std::string& out_dir) {
   if (stopped_by) {
     res.outcome = "interrupted";
     res.cause = std::string("interrupted by ") + signal_name(stopped_by) +
-                " at t = " + std::to_string(res.end_time_s) + " s";
+                " at t = " + config::number_text(res.end_time_s) + " s";
   }
   nlohmann::json summary = summary_json(res, sc, o.scenario);
   summary["status"] = stopped_by ? kStatusInterrupted : kStatusComplete;

@@ -65,9 +65,8 @@ SequenceWriter::SequenceWriter(std::string dir, const sim::Intrinsics& K, Sequen
   std::vector<std::string> subs = {o_.rgb_dir, "depth", "instances", "flow", "flow_valid"};
   if (o_.gray) subs.push_back("gray");
   if (o_.npy_depth) subs.push_back("depth_npy");
-  std::error_code ec;
-  for (const std::string& s : subs) fs::create_directories(fs::path(dir_) / s, ec);
-  if (ec) throw InputError(dir_ + ": cannot create the output folder (" + ec.message() + ")");
+  make_output_folder(dir_);
+  for (const std::string& s : subs) make_output_folder((fs::path(dir_) / s).string());
   poses_ = std::make_unique<OutputFile>((fs::path(dir_) / "poses.txt").string());
   foe_ttc_ = std::make_unique<OutputFile>((fs::path(dir_) / "foe_ttc.csv").string());
   *poses_ << "# timestamp tx ty tz qx qy qz qw (camera in world, TUM format)\n";

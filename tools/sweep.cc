@@ -188,7 +188,8 @@ void read_scenarios_and_seeds(const YAML::Node& root, const std::string& path, S
 
 // The combinations: grid axes (product) then zip groups (paired values, product with the rest).
 std::vector<Overrides> read_combinations(const YAML::Node& root, const std::string& path,
-                                         SweepSpec& spec) {
+                                         SweepSpec& spec,
+                                         std::map<std::string, std::string>& axis_where) {
   std::vector<Overrides> combos{{}};
   const YAML::Node grid = root["grid"];
   if (grid && !grid.IsMap())
@@ -199,6 +200,7 @@ std::vector<Overrides> read_combinations(const YAML::Node& root, const std::stri
       std::vector<Overrides> axis;
       for (const std::string& v : axis_values(kv.second, path, p)) axis.push_back({{p, v}});
       spec.axes.push_back(p);
+      axis_where[p] = sim::where(path, kv.first) + ": grid";
       spec.last_group = 1;
       check_grid_size(combos.size(), axis.size(), kv.second, path);
       extend_product(combos, axis);
@@ -218,6 +220,7 @@ std::vector<Overrides> read_combinations(const YAML::Node& root, const std::stri
           throw InputError(sim::where(path, kv.second) + ": zipped lists must have one length");
         len = cols.back().second.size();
         spec.axes.push_back(kv.first.Scalar());
+        axis_where[kv.first.Scalar()] = sim::where(path, kv.first) + ": zip";
       }
       spec.last_group = cols.size();
       std::vector<Overrides> axis(len);
@@ -230,6 +233,24 @@ std::vector<Overrides> read_combinations(const YAML::Node& root, const std::stri
     throw InputError(path + ": the grid is empty: give grid: {path.to.field: [v1, v2]} (or zip)");
 
   return combos;
+}
+
+// Each episode's overrides are the fixed ones, then its configuration's values, then its seed: a
+// fixed override of a swept field or of the seed would be replaced without a word.
+void check_set_against_axes(const SweepSpec& spec, const std::vector<std::string>& set_where,
+                            const std::map<std::string, std::string>& axis_where,
+                            const std::string& path) {
+  for (size_t i = 0; i < spec.set.size(); ++i) {
+    const std::string field = spec.set[i].substr(0, spec.set[i].find('='));
+    if (field == "seed")
+      throw InputError(set_where[i] + ": each episode's seed is one of the sweep's seeds, which " +
+                       "would replace this one; give the seeds with seeds: in " + path +
+                       " or with --seeds");
+    const auto axis = axis_where.find(field);
+    if (axis != axis_where.end())
+      throw InputError(set_where[i] + ": " + field + " is swept (" + axis->second +
+                       "), whose values would replace this one; keep one of the two");
+  }
 }
 
 // Counted before anything is built: configurations x scenarios x seeds.
@@ -249,9 +270,41 @@ void check_sweep_size(size_t combos, size_t scenarios, size_t seeds, const std::
 }
 
 // Every configuration must load: unknown paths and bad values are found now.
+// A configuration that does not load, said of the grid's value that breaks it when the fixed
+// overrides load by themselves (a field the scenario does not have, a value out of range).
+[[noreturn]] void configuration_error(const std::string& scenario, const Overrides& c,
+                                      const std::string& error, const SweepSpec& spec,
+                                      const std::map<std::string, std::string>& axis_where,
+                                      const std::string& path) {
+  const std::string configuration =
+      path + ": configuration " + std::to_string(spec.configs.size()) + " does not load: ";
+  try {
+    load_scenario(scenario, spec.set, true);
+  } catch (const InputError&) {
+    throw InputError(configuration + error);  // the fixed overrides' own fault
+  }
+  for (const auto& [p, v] : c) {
+    std::vector<std::string> set = spec.set;
+    set.push_back(p + "=" + v);
+    try {
+      load_scenario(scenario, set, true);
+    } catch (const InputError& e) {
+      // the message of an override names the scenario file "(a --set override)": here it is
+      // the grid's value
+      std::string why = e.what();
+      const std::string mark = "(a --set override): ";
+      if (const size_t at = why.find(mark); at != std::string::npos)
+        why = why.substr(at + mark.size());
+      throw InputError(axis_where.at(p) + ": " + p + ": " + v + " does not load in " + scenario +
+                       ": " + why);
+    }
+  }
+  throw InputError(configuration + error);  // only the values together fail
+}
+
 void resolve_configurations(const std::vector<std::string>& scenarios,
                             const std::vector<Overrides>& combos, const std::string& path,
-                            SweepSpec& spec) {
+                            const std::map<std::string, std::string>& axis_where, SweepSpec& spec) {
   for (const std::string& sc : scenarios)
     for (const auto& c : combos) {
       std::vector<std::string> set = spec.set;
@@ -260,8 +313,7 @@ void resolve_configurations(const std::vector<std::string>& scenarios,
       try {
         s = load_scenario(sc, set, true);
       } catch (const InputError& e) {
-        throw InputError(path + ": configuration " + std::to_string(spec.configs.size()) +
-                         " does not load: " + e.what());
+        configuration_error(sc, c, e.what(), spec, axis_where, path);
       }
       spec.max_time_s = std::max(spec.max_time_s, s.limits.max_time_s);
       spec.log_mb += static_cast<double>(spec.seeds.size()) *
@@ -282,6 +334,8 @@ SweepSpec read_sweep(const std::string& path, const SweepCli& cli) {
   spec.cli = cli;
   if (fs::is_directory(path))
     throw InputError(path + ": is a folder; give a sweep file (e.g. scenarios/sweeps/*.yaml)");
+  if (!fs::exists(path))
+    throw InputError(path + ": no such sweep file (sweep files live in scenarios/sweeps/)");
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot read the sweep file");
   const std::string text((std::istreambuf_iterator<char>(in)), {});
@@ -312,25 +366,31 @@ SweepSpec read_sweep(const std::string& path, const SweepCli& cli) {
       throw InputError(sim::where(path, root["score"]) + ": score must be true or false");
     }
   }
+  // where each of spec.set's entries comes from: the file's line, or the command line
+  std::vector<std::string> set_where;
   if (root["set"])
     for (const YAML::Node& s : root["set"]) {
       if (!s.IsScalar())
         throw InputError(sim::where(path, s) + ": set: each item is one path.to.field=value");
       spec.set.push_back(s.Scalar());
+      set_where.push_back(sim::where(path, s) + ": set: '" + s.Scalar() + "'");
     }
   for (const std::string& o : cli.set) {
     const size_t eq = o.find('=');
     if (eq == std::string::npos || eq == 0)
       throw InputError("--set '" + o + "': give path.to.field=value");
     spec.set.push_back(o);
+    set_where.push_back("--set '" + o + "'");
   }
 
   std::vector<std::string> scenarios;
   read_scenarios_and_seeds(root, path, spec, scenarios);
   if (!cli.seeds.empty()) spec.seeds = parse_seed_option(cli.seeds, "--seeds");
-  const std::vector<Overrides> combos = read_combinations(root, path, spec);
+  std::map<std::string, std::string> axis_where;
+  const std::vector<Overrides> combos = read_combinations(root, path, spec, axis_where);
+  check_set_against_axes(spec, set_where, axis_where, path);
   check_sweep_size(combos.size(), scenarios.size(), spec.seeds.size(), path);
-  resolve_configurations(scenarios, combos, path, spec);
+  resolve_configurations(scenarios, combos, path, axis_where, spec);
   return spec;
 }
 

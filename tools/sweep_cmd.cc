@@ -32,14 +32,13 @@ namespace fs = std::filesystem;
 namespace {
 
 struct SweepOptions {
-  static constexpr int kMaxJobs = 4096;                  // episodes at once at most
   static constexpr double kMinMemoryLimitMb = 256;       // less: no episode can start
   static constexpr double kMaxMemoryLimitMb = 16 << 20;  // 16 TiB
   std::string spec;
   std::string out;
   int jobs = 0;  // 0: one per core; 1 .. kMaxJobs
   bool resume = false, plan = false;
-  bool bake_cache = true;  // configurations of one world share its baked light
+  bool no_bake_cache = false;  // each episode bakes its light (else one world's share it)
   std::string shard = "0/1";
   double memory_limit_mb = 4096;  // 0: none; else kMinMemoryLimitMb .. kMaxMemoryLimitMb
   std::string launcher;           // a command each episode runs under
@@ -176,9 +175,7 @@ std::vector<nlohmann::json> open_output(const SweepOptions& o, const SweepSpec& 
                      "another --out");
   // checked before this folder is labelled with the sweep: its results must be this sweep's
   std::vector<nlohmann::json> records = read_records(spec, log, true);
-  std::error_code ec;
-  fs::create_directories(dir / "episodes", ec);
-  if (ec) throw InputError(o.out + ": cannot create the output folder");
+  make_output_folder((dir / "episodes").string());
   write_json(meta.string(), identity);
   return records;
 }
@@ -196,7 +193,7 @@ EpisodeSpec episode_spec(const SweepSpec& spec, const SweepEpisode& e, const fs:
   es.timeout_s = spec.timeout_s;
   es.memory_limit_mb = o.memory_limit_mb;
   es.launcher = launcher;
-  if (o.bake_cache && spec.configs.size() > 1) es.bake_cache = dir / "bake-cache";
+  if (!o.no_bake_cache && spec.configs.size() > 1) es.bake_cache = dir / "bake-cache";
   return es;
 }
 
@@ -359,8 +356,11 @@ int run_merge(const SweepOptions& o) {
       if (m.contains("set")) cli.set = m["set"].get<std::vector<std::string>>();
       if (m.contains("seeds")) cli.seeds = m["seeds"];
     } else if (m["hash"] != hash) {
-      throw InputError(d + " is a shard of another sweep file (" + m["file"].get<std::string>() +
-                       ", hash " + m["hash"].get<std::string>() + " != " + hash + ")");
+      const std::string other = m["file"].get<std::string>();
+      throw InputError(d + " is a shard of another sweep (" +
+                       (other == file ? other + " run with other --set or --seeds" : other) +
+                       "; hash " + m["hash"].get<std::string>() + " != " + hash +
+                       "): merge the shards of one sweep");
     }
     shards_seen.insert(m["shard"].get<int>());
     logs.push_back(fs::path(d) / "episodes.jsonl");
@@ -377,8 +377,7 @@ int run_merge(const SweepOptions& o) {
     std::fprintf(stderr, "sweep merge: %zu of %zu episodes present (%zu shards of %d given)\n",
                  by_index.size(), total, shards_seen.size(), shards);
   const fs::path dir(o.out);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
+  make_output_folder(o.out);
   std::vector<nlohmann::json> records;
   for (const auto& [i, r] : by_index) records.push_back(r);
   write_episode_log(dir / "episodes.jsonl", records);
@@ -398,12 +397,13 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   CLI::App* c = app.add_subcommand(
       "sweep", "Run a parameter sweep (isolated episodes, durable results, Wilson intervals)");
   c->add_option("spec", o->spec, "sweep file (YAML)");
-  c->add_option("--out", o->out, "output folder: episodes.jsonl, summary.csv, plots");
+  c->add_option("--out", o->out,
+                "output folder: episodes.jsonl, summary.csv, plots (required unless --plan)");
   c->add_option("-j,--jobs", o->jobs, "episodes at once (default: all cores)")
-      ->check(finite_in(0, SweepOptions::kMaxJobs));
+      ->check(finite_in(0, kMaxJobs));
   c->add_flag("--resume", o->resume,
               "run only the episodes missing from --out, and those that did not run to an outcome");
-  c->add_flag("!--no-bake-cache", o->bake_cache,
+  c->add_flag("--no-bake-cache", o->no_bake_cache,
               "bake the camera's light in every episode (by default the configurations of one "
               "world share it, through --out's bake-cache/, removed at the end)");
   c->add_flag("--plan", o->plan, "print the number of episodes and a time estimate, run nothing");

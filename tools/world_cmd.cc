@@ -43,7 +43,15 @@ void export_checked(const std::vector<sim::NamedMesh>& meshes, const std::string
   if (ec)
     throw InputError(path + ": cannot write beside it (" + ec.message() +
                      "); choose another folder");
-  sim::export_meshes(meshes, (stage / target.filename()).string());
+  const std::string staged = (stage / target.filename()).string();
+  try {
+    sim::export_meshes(meshes, staged);
+  } catch (const std::runtime_error& e) {  // its messages name the staged file: name the user's
+    std::string what = e.what();
+    for (size_t at = what.find(staged); at != std::string::npos; at = what.find(staged, at))
+      what.replace(at, staged.size(), path);
+    throw InputError(what);
+  }
   auto install = [&](const fs::path& from, const std::string& to) {
     std::ifstream in(from, std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), {});
@@ -210,7 +218,7 @@ sim::Mesh rover_model() {
 }
 
 int run_assets(const std::string& dir) {
-  fs::create_directories(fs::path(dir) / "rocks");
+  make_output_folder((fs::path(dir) / "rocks").string());
   export_checked({{"rover", rover_model(), {0.85f, 0.85f, 0.8f}}},
                  (fs::path(dir) / "rover.obj").string());
   std::mt19937_64 rng = sim::make_rng(2024, "asset rocks");
@@ -236,7 +244,7 @@ void add_world_command(CLI::App& app, int& exit_code) {
   c->add_option("scenario", o->scenario, "scenario file")->capture_default_str();
   c->add_option("--set", o->set, "override a field: path.to.field=value (repeatable)");
   c->add_option("--export", o->export_path,
-                "write the scene (terrain, rocks, rover): .glb .gltf .obj .ply");
+                "write the scene (terrain, rocks, rover): .glb .gltf .obj .ply .stl");
   c->add_option("--map", o->map_path, "write a top-down map of the world (PNG, 20 px/m)");
   c->add_flag("--dump-config", o->dump,
               "print the fully resolved world and rover sections and exit");

@@ -167,6 +167,13 @@ TEST(BadInputCli, ValueMessagesNameTheRealProblemAndPlace) {
   EXPECT_EQ(st, kBadInput) << out;
   EXPECT_TRUE(has(out, "--set")) << out;
   EXPECT_FALSE(has(out, "open_plain.yaml:1")) << out;
+  // ranges in the numbers people write: 2147483647, not 2.14748e+09
+  std::tie(st, out) = run("record " + kPlain + " --frames -1");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "2147483647")) << out;
+  std::tie(st, out) = run("run " + kPlain + " --set seed=-3 --dump-config");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "0 .. 2147483647")) << out;
 }
 
 // Each output of `run` pointed at a full device: exit 2 naming it, and no "wrote".
@@ -253,6 +260,72 @@ TEST(BadInputCli, AHugeOrMisshapenSweepIsRefusedBeforeItIsBuilt) {
        {std::string("zip: 3\n"), std::string("zip: [[1, 2]]\n"), std::string("score: [1]\n")}) {
     std::tie(st, out) = run("sweep " + sweep_file(d, extra).string() + " --plan");
     EXPECT_EQ(st, kBadInput) << extra << out;
+  }
+}
+
+// A fixed override of a swept field, or of the seed, would be replaced by each episode's own
+// value without a word (an invalid one ran anyway): it is refused, naming the grid's line.
+TEST(BadInputCli, AFixedOverrideOfASweptFieldOrTheSeedIsRefused) {
+  const fs::path d = fresh_dir("set_axis");
+  const std::string spec = sweep_file(d, "").string();
+  for (const char* set : {"nav.avoid.ttc_threshold_s=-1", "nav.avoid.ttc_threshold_s=5"}) {
+    auto [st, out] = run("sweep " + spec + " --plan --set " + std::string(set));
+    EXPECT_EQ(st, kBadInput) << out;
+    EXPECT_TRUE(has(out, "is swept (" + spec + ":4: grid)")) << out;
+  }
+  auto [st, out] = run("sweep " + spec + " --plan --set seed=3");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "--seeds")) << out;
+  std::tie(st, out) = run("sweep " + sweep_file(d, "set: [seed=2]\n").string() + " --plan");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "s.yaml:6: set: 'seed=2'")) << out;
+  std::tie(st, out) =
+      run("sweep " + sweep_file(d, "").string() + " --plan --set nav.avoid.turn=0.5");
+  EXPECT_EQ(st, 0) << out;  // a field the grid does not sweep
+}
+
+// A grid value that does not load is told at the grid's line, not as a --set override.
+TEST(BadInputCli, AGridValueThatDoesNotLoadNamesTheGridsLine) {
+  const fs::path d = fresh_dir("grid_value");
+  const fs::path spec = write(
+      d / "g.yaml", "scenarios: [" + kPlain + "]\nseeds: 0..1\ngrid:\n  nav.avoid.bogus: [1, 2]\n");
+  auto [st, out] = run("sweep " + spec.string() + " --plan");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "g.yaml:4: grid: nav.avoid.bogus: 1 does not load")) << out;
+  EXPECT_FALSE(has(out, "--set")) << out;
+  std::tie(st, out) =
+      run("sweep " + sweep_file(d, "").string() + " --plan --set nav.avoid.bogus=1");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "--set")) << out;  // there the fixed override is at fault
+}
+
+TEST(BadInputCli, AMisspeltCommandIsNamedWithTheCommands) {
+  auto [st, out] = run("swep x.yaml");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "'swep' is not a command")) << out;
+  EXPECT_TRUE(has(out, "sweep")) << out;
+  std::tie(st, out) = run("sweep " + (fresh_dir("nospec") / "none.yaml").string() + " --plan");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "no such sweep file")) << out;
+}
+
+// regress checks its numbers and the places of its reports before it runs any episode.
+TEST(BadInputCli, RegressRefusesBadNumbersAndUnwritableReportsBeforeRunning) {
+  const fs::path d = fresh_dir("regress");
+  fs::create_directories(d / "suite");
+  write(d / "suite" / "short.yaml", "base: " + kPlain +
+                                        "\nname: short\nlimits: {max_time_s: 1}\n"
+                                        "expect: {seeds: 0..0, success_rate: {min: 0}}\n");
+  write(d / "afile", "not a folder");
+  const std::string base =
+      "regress " + (d / "suite").string() + " --seeds 1 --out " + (d / "out").string();
+  for (const std::string& bad :
+       {std::string(" -j -1"), std::string(" --timeout 0"), std::string(" --timeout -5"),
+        " --junit " + (d / "afile" / "j.xml").string(), " --report " + (d / "afile" / "r").string(),
+        " --save-baseline " + (d / "afile" / "b.json").string()}) {
+    auto [st, out] = run_within(kSecondsToEnd, base + bad);
+    EXPECT_EQ(st, kBadInput) << bad << "\n" << out;
+    EXPECT_FALSE(has(out, "[1/1]")) << bad << "\n" << out;  // no episode ran
   }
 }
 

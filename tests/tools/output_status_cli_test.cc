@@ -1,6 +1,6 @@
 // Output folders say how they ended in one field (summary.json or meta.json "status"):
 // SIGINT and SIGTERM finish the frame under way and write every file; a reused folder holds
-// only what the new run wrote; a replay that fails leaves no half log.
+// only what the new run, recording or render wrote; a replay that fails leaves no half log.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -132,6 +132,16 @@ TEST(OutputStatusCli, AReusedFolderHoldsOnlyWhatTheNewRunWrote) {
   EXPECT_EQ(entries(r / "frames"), 2u);
   EXPECT_FALSE(fs::exists(r / "seq_0002"));
   EXPECT_EQ(read_json(r / "meta.json")["status"], "complete");
+
+  // a render of fewer frames into the folder of an earlier one keeps none of its frames
+  const fs::path v = fresh_dir("reuse_render");
+  for (const int frames : {2, 1}) {
+    std::tie(st, out) = run("render " + kScenarios + "rock_ahead.yaml --frames " +
+                            std::to_string(frames) + " --out " + v.string());
+    ASSERT_EQ(st, 0) << out;
+  }
+  EXPECT_EQ(entries(v / "rgb"), 1u);
+  EXPECT_EQ(entries(v / "flow"), 0u);  // the first frame has no flow; the old second one went
 }
 
 TEST(OutputStatusCli, AReplayThatFailsOnItsThirdImageLeavesNoLog) {

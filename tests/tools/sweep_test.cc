@@ -171,7 +171,9 @@ TEST(Sweep, JobsAndShardsGiveTheSameSummary) {
   std::tie(st, out) = run("sweep merge " + (d / "shard0").string() + " " +
                           (d / "othershard").string() + " --out " + (d / "bad").string());
   EXPECT_EQ(st, 2) << out;
-  EXPECT_NE(out.find("another sweep file"), std::string::npos) << out;
+  EXPECT_NE(out.find("is a shard of another sweep (" + (other / "x.yaml").string()),
+            std::string::npos)
+      << out;
 }
 
 TEST(SweepSpec, CommandLineSetAndSeedsJoinTheSweepsIdentity) {

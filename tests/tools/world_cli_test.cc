@@ -64,6 +64,8 @@ TEST(WorldCli, BadScenarioGetsOneLineAndExitTwo) {
   std::tie(st, out) = run("world " + kDefault + " --export /tmp/x.fbx");
   EXPECT_EQ(st, 2);
   EXPECT_NE(out.find("unknown export format"), std::string::npos) << out;
+  EXPECT_NE(out.find("--export /tmp/x.fbx:"), std::string::npos) << out;  // the name given
+  EXPECT_EQ(out.find(".export-"), std::string::npos) << out;  // not the staging folder's
   std::tie(st, out) = run("world " + kDefault + " --set rover.model=/nonexistent.obj");
   EXPECT_EQ(st, 2) << out;
   EXPECT_NE(out.find("rover.model: /nonexistent.obj: no such mesh file"), std::string::npos) << out;
