@@ -38,7 +38,7 @@ inline bool in_range(const FieldSpec& s, double v) {
 // A bound as people write it: a whole number in full (2147483647, not 2.14748e+09), any other
 // with up to 6 significant digits.
 inline std::string number_text(double v) {
-  constexpr double kWholeUpTo = 1e15;  // whole numbers a double holds exactly, and then some
+  constexpr double kWholeUpTo = 1e15;  // below 2^53: every whole number here is exact
   std::ostringstream os;
   if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < kWholeUpTo)
     os << static_cast<long long>(v);

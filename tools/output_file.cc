@@ -124,15 +124,30 @@ void make_output_folder(const std::string& dir) {
   if (ec)
     throw InputError(dir + ": cannot create the output folder (" + ec.message() +
                      "); choose another output folder");
-  if (access(dir.c_str(), W_OK | X_OK) != 0)
-    throw InputError(dir + ": cannot write into the output folder (" + std::strerror(errno) +
+  if (access(dir.c_str(), W_OK | X_OK) != 0) {
+    const int err = errno;
+    throw InputError(dir + ": cannot write into the output folder (" + std::strerror(err) +
                      "); fix its permissions or choose another output folder");
+  }
 }
 
 void check_writable(const std::string& path) {
-  const fs::path parent = fs::path(path).parent_path();
+  if (fs::path(path).filename().empty()) throw InputError(path + ": is a folder; give a file name");
+  const fs::path target = resolve_links(path);
+  std::error_code ec;
+  const fs::file_status st = fs::status(target, ec);
+  if (fs::exists(st) && !fs::is_regular_file(st) && !fs::is_directory(st)) {
+    // a device or a pipe is written in place: opening one now could block or end its reader
+    if (access(target.c_str(), W_OK) != 0) {
+      const int err = errno;
+      throw InputError(path + ": cannot open (" + std::strerror(err) +
+                       "); fix the permissions or choose another file");
+    }
+    return;
+  }
+  const fs::path parent = target.parent_path();
   if (!parent.empty()) make_output_folder(parent.string());
-  OutputFile probe(path);  // not committed: its temporary file goes again
+  OutputFile probe(path);  // a temporary file beside it, not committed: it goes again
 }
 
 void write_file(const std::string& path, std::string_view data, Sync sync) {

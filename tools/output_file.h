@@ -72,8 +72,9 @@ class OutputFile {
 void make_output_folder(const std::string& dir);
 
 // Checks, before any work, that the file `path` can be written later: its folder is created,
-// and a temporary file beside it is opened and removed again (the file itself is not touched).
-// Throws InputError as OutputFile does.
+// and a temporary file beside it is opened and removed again (the file itself is not touched);
+// a device or a pipe is only checked for write permission. Throws InputError as OutputFile
+// does.
 void check_writable(const std::string& path);
 
 // The whole file at once.

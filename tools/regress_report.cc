@@ -106,9 +106,8 @@ std::string rate_svg(int k, int n, double min_bound, double baseline) {
 
 void write_regress_report(const fs::path& dir, const nlohmann::json& results,
                           const nlohmann::json& baseline, const fs::path& out) {
+  make_output_folder(dir.string());
   std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(dir.string() + ": cannot create the report folder");
   int failed = 0;
   for (const auto& c : results) failed += !c.value("pass", false);
   std::ostringstream h;

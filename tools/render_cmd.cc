@@ -19,18 +19,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// What a render writes in its folder (SequenceWriter's files with its defaults).
-const std::vector<std::string> kRenderOutputs = {"rgb",
-                                                 "gray",
-                                                 "depth",
-                                                 "instances",
-                                                 "flow",
-                                                 "flow_valid",
-                                                 "depth_npy",
-                                                 "poses.txt",
-                                                 "foe_ttc.csv",
-                                                 "camera.yaml",
-                                                 "contact_sheet.png"};
+// What a render writes in its folder (SequenceWriter's files, with render's options).
+const std::vector<std::string> kRenderOutputs = {
+    "rgb",        "gray",      "depth",       "instances",   "flow",
+    "flow_valid", "poses.txt", "foe_ttc.csv", "camera.yaml", "contact_sheet.png"};
 
 struct RenderOptions {
   std::string scenario = "scenarios/default.yaml";

@@ -273,11 +273,11 @@ int run_replay(const ReplayOptions& o) {
   nav::Navigator navigator(params);
   set_target(o, src->size(), navigator);
 
-  fs::create_directories(o.out);
+  make_output_folder(o.out);
   // an earlier replay's log, video or overlay frames would pass for this one's
   remove_earlier_outputs(o.out, {"perception.jsonl", "overlay.mp4", "overlay.avi",
                                  "overlay.part.mp4", "overlay.part.avi", "overlay"});
-  if (o.frames_png) fs::create_directories(fs::path(o.out) / "overlay");
+  if (o.frames_png) make_output_folder((fs::path(o.out) / "overlay").string());
   const fs::path log_path = fs::path(o.out) / "perception.jsonl";
   OutputFile log(log_path.string());
   VideoWriter video((fs::path(o.out) / "overlay.mp4").string(), o.fps);

@@ -186,10 +186,17 @@ void read_scenarios_and_seeds(const YAML::Node& root, const std::string& path, S
   }
 }
 
+// Where a swept path is given ("file:line: grid" or "... zip"), and its group: a grid axis is
+// a group of its own, a zip group's paths share one.
+struct AxisPlace {
+  std::string where;
+  int group = 0;
+};
+using AxisPlaces = std::map<std::string, AxisPlace>;
+
 // The combinations: grid axes (product) then zip groups (paired values, product with the rest).
 std::vector<Overrides> read_combinations(const YAML::Node& root, const std::string& path,
-                                         SweepSpec& spec,
-                                         std::map<std::string, std::string>& axis_where) {
+                                         SweepSpec& spec, AxisPlaces& axis_where) {
   std::vector<Overrides> combos{{}};
   const YAML::Node grid = root["grid"];
   if (grid && !grid.IsMap())
@@ -200,7 +207,10 @@ std::vector<Overrides> read_combinations(const YAML::Node& root, const std::stri
       std::vector<Overrides> axis;
       for (const std::string& v : axis_values(kv.second, path, p)) axis.push_back({{p, v}});
       spec.axes.push_back(p);
-      axis_where[p] = sim::where(path, kv.first) + ": grid";
+      if (p == "seed")
+        throw InputError(sim::where(path, kv.first) +
+                         ": the seed is not an axis: give the seeds with seeds:");
+      axis_where[p] = {sim::where(path, kv.first) + ": grid", static_cast<int>(axis_where.size())};
       spec.last_group = 1;
       check_grid_size(combos.size(), axis.size(), kv.second, path);
       extend_product(combos, axis);
@@ -210,6 +220,7 @@ std::vector<Overrides> read_combinations(const YAML::Node& root, const std::stri
                      ": zip is a list of groups, each mapping paths to lists of one length");
   if (root["zip"])
     for (const YAML::Node& group : root["zip"]) {
+      const int zip_group = static_cast<int>(axis_where.size());  // a number no group has yet
       if (!group.IsMap())
         throw InputError(sim::where(path, group) + ": each zip group maps paths to lists");
       size_t len = 0;
@@ -220,7 +231,10 @@ std::vector<Overrides> read_combinations(const YAML::Node& root, const std::stri
           throw InputError(sim::where(path, kv.second) + ": zipped lists must have one length");
         len = cols.back().second.size();
         spec.axes.push_back(kv.first.Scalar());
-        axis_where[kv.first.Scalar()] = sim::where(path, kv.first) + ": zip";
+        if (kv.first.Scalar() == "seed")
+          throw InputError(sim::where(path, kv.first) +
+                           ": the seed is not an axis: give the seeds with seeds:");
+        axis_where[kv.first.Scalar()] = {sim::where(path, kv.first) + ": zip", zip_group};
       }
       spec.last_group = cols.size();
       std::vector<Overrides> axis(len);
@@ -235,21 +249,29 @@ std::vector<Overrides> read_combinations(const YAML::Node& root, const std::stri
   return combos;
 }
 
+// Whether one dotted path holds the other (or is it): an override of either touches both.
+bool overlaps(const std::string& a, const std::string& b) {
+  const std::string& shorter = a.size() <= b.size() ? a : b;
+  const std::string& longer = a.size() <= b.size() ? b : a;
+  return longer.compare(0, shorter.size(), shorter) == 0 &&
+         (longer.size() == shorter.size() || longer[shorter.size()] == '.');
+}
+
 // Each episode's overrides are the fixed ones, then its configuration's values, then its seed: a
-// fixed override of a swept field or of the seed would be replaced without a word.
+// fixed override of a swept field (or of a section that holds one) or of the seed would be
+// replaced without a word.
 void check_set_against_axes(const SweepSpec& spec, const std::vector<std::string>& set_where,
-                            const std::map<std::string, std::string>& axis_where,
-                            const std::string& path) {
+                            const AxisPlaces& axis_where, const std::string& path) {
   for (size_t i = 0; i < spec.set.size(); ++i) {
     const std::string field = spec.set[i].substr(0, spec.set[i].find('='));
     if (field == "seed")
       throw InputError(set_where[i] + ": each episode's seed is one of the sweep's seeds, which " +
                        "would replace this one; give the seeds with seeds: in " + path +
                        " or with --seeds");
-    const auto axis = axis_where.find(field);
-    if (axis != axis_where.end())
-      throw InputError(set_where[i] + ": " + field + " is swept (" + axis->second +
-                       "), whose values would replace this one; keep one of the two");
+    for (const auto& [axis, place] : axis_where)
+      if (overlaps(field, axis))
+        throw InputError(set_where[i] + ": " + axis + " is swept (" + place.where +
+                         "), whose values would replace this one; keep one of the two");
   }
 }
 
@@ -269,13 +291,12 @@ void check_sweep_size(size_t combos, size_t scenarios, size_t seeds, const std::
   }
 }
 
-// Every configuration must load: unknown paths and bad values are found now.
-// A configuration that does not load, said of the grid's value that breaks it when the fixed
-// overrides load by themselves (a field the scenario does not have, a value out of range).
+// A configuration that does not load, said of the grid's value (or the zip group's values) that
+// breaks it when the fixed overrides load by themselves (a field the scenario does not have, a
+// value out of range); otherwise of the configuration as a whole.
 [[noreturn]] void configuration_error(const std::string& scenario, const Overrides& c,
                                       const std::string& error, const SweepSpec& spec,
-                                      const std::map<std::string, std::string>& axis_where,
-                                      const std::string& path) {
+                                      const AxisPlaces& axis_where, const std::string& path) {
   const std::string configuration =
       path + ": configuration " + std::to_string(spec.configs.size()) + " does not load: ";
   try {
@@ -283,9 +304,15 @@ void check_sweep_size(size_t combos, size_t scenarios, size_t seeds, const std::
   } catch (const InputError&) {
     throw InputError(configuration + error);  // the fixed overrides' own fault
   }
-  for (const auto& [p, v] : c) {
+  std::map<int, Overrides> groups;  // the configuration's values, a zip group's together
+  for (const auto& [p, v] : c) groups[axis_where.at(p).group].push_back({p, v});
+  for (const auto& [group, values] : groups) {
     std::vector<std::string> set = spec.set;
-    set.push_back(p + "=" + v);
+    std::string told;
+    for (const auto& [p, v] : values) {
+      set.push_back(p + "=" + v);
+      told += (told.empty() ? "" : ", ") + p + ": " + v;
+    }
     try {
       load_scenario(scenario, set, true);
     } catch (const InputError& e) {
@@ -295,16 +322,17 @@ void check_sweep_size(size_t combos, size_t scenarios, size_t seeds, const std::
       const std::string mark = "(a --set override): ";
       if (const size_t at = why.find(mark); at != std::string::npos)
         why = why.substr(at + mark.size());
-      throw InputError(axis_where.at(p) + ": " + p + ": " + v + " does not load in " + scenario +
-                       ": " + why);
+      throw InputError(axis_where.at(values.front().first).where + ": " + told +
+                       " does not load in " + scenario + ": " + why);
     }
   }
-  throw InputError(configuration + error);  // only the values together fail
+  throw InputError(configuration + error);  // only values of several axes together fail
 }
 
+// Every configuration must load: unknown paths and bad values are found now.
 void resolve_configurations(const std::vector<std::string>& scenarios,
                             const std::vector<Overrides>& combos, const std::string& path,
-                            const std::map<std::string, std::string>& axis_where, SweepSpec& spec) {
+                            const AxisPlaces& axis_where, SweepSpec& spec) {
   for (const std::string& sc : scenarios)
     for (const auto& c : combos) {
       std::vector<std::string> set = spec.set;
@@ -368,6 +396,9 @@ SweepSpec read_sweep(const std::string& path, const SweepCli& cli) {
   }
   // where each of spec.set's entries comes from: the file's line, or the command line
   std::vector<std::string> set_where;
+  if (root["set"] && !root["set"].IsSequence())
+    throw InputError(sim::where(path, root["set"]) +
+                     ": set is a list: set: [path.to.field=value, ...]");
   if (root["set"])
     for (const YAML::Node& s : root["set"]) {
       if (!s.IsScalar())
@@ -386,7 +417,7 @@ SweepSpec read_sweep(const std::string& path, const SweepCli& cli) {
   std::vector<std::string> scenarios;
   read_scenarios_and_seeds(root, path, spec, scenarios);
   if (!cli.seeds.empty()) spec.seeds = parse_seed_option(cli.seeds, "--seeds");
-  std::map<std::string, std::string> axis_where;
+  AxisPlaces axis_where;
   const std::vector<Overrides> combos = read_combinations(root, path, spec, axis_where);
   check_set_against_axes(spec, set_where, axis_where, path);
   check_sweep_size(combos.size(), scenarios.size(), spec.seeds.size(), path);

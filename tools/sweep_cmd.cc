@@ -357,10 +357,11 @@ int run_merge(const SweepOptions& o) {
       if (m.contains("seeds")) cli.seeds = m["seeds"];
     } else if (m["hash"] != hash) {
       const std::string other = m["file"].get<std::string>();
-      throw InputError(d + " is a shard of another sweep (" +
-                       (other == file ? other + " run with other --set or --seeds" : other) +
-                       "; hash " + m["hash"].get<std::string>() + " != " + hash +
-                       "): merge the shards of one sweep");
+      throw InputError(
+          d + " is a shard of another sweep (" +
+          (other == file ? other + ", edited since or run with other --set or --seeds" : other) +
+          "; hash " + m["hash"].get<std::string>() + " != " + hash +
+          "): merge the shards of one sweep");
     }
     shards_seen.insert(m["shard"].get<int>());
     logs.push_back(fs::path(d) / "episodes.jsonl");

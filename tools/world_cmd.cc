@@ -48,7 +48,8 @@ void export_checked(const std::vector<sim::NamedMesh>& meshes, const std::string
     sim::export_meshes(meshes, staged);
   } catch (const std::runtime_error& e) {  // its messages name the staged file: name the user's
     std::string what = e.what();
-    for (size_t at = what.find(staged); at != std::string::npos; at = what.find(staged, at))
+    for (size_t at = what.find(staged); at != std::string::npos;
+         at = what.find(staged, at + path.size()))
       what.replace(at, staged.size(), path);
     throw InputError(what);
   }

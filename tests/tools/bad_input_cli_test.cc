@@ -279,9 +279,32 @@ TEST(BadInputCli, AFixedOverrideOfASweptFieldOrTheSeedIsRefused) {
   std::tie(st, out) = run("sweep " + sweep_file(d, "set: [seed=2]\n").string() + " --plan");
   EXPECT_EQ(st, kBadInput) << out;
   EXPECT_TRUE(has(out, "s.yaml:6: set: 'seed=2'")) << out;
+  // a section that holds a swept field, a zip group's field, the file's own set, a seed axis
   std::tie(st, out) =
-      run("sweep " + sweep_file(d, "").string() + " --plan --set nav.avoid.turn=0.5");
-  EXPECT_EQ(st, 0) << out;  // a field the grid does not sweep
+      run("sweep " + sweep_file(d, "").string() + " --plan --set 'nav.avoid={turn: 0.5}'");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "nav.avoid.ttc_threshold_s is swept")) << out;
+  const std::string zip = "zip:\n  - {nav.avoid.turn: [0.5, 1], nav.avoid.hold_frames: [3, 6]}\n";
+  std::tie(st, out) =
+      run("sweep " + sweep_file(d, zip).string() + " --plan --set nav.avoid.turn=1");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "is swept (" + spec + ":7: zip)")) << out;
+  std::tie(st, out) =
+      run("sweep " + sweep_file(d, "set: [nav.avoid.ttc_threshold_s=5]\n").string() + " --plan");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "s.yaml:6: set: 'nav.avoid.ttc_threshold_s=5'")) << out;
+  std::tie(st, out) =
+      run("sweep " + sweep_file(d, "set: limits.max_time_s=5\n").string() + " --plan");
+  EXPECT_EQ(st, kBadInput) << out;  // one override, not the list it must be
+  EXPECT_TRUE(has(out, "set is a list")) << out;
+  const fs::path seed_axis = write(
+      d / "seed_axis.yaml", "scenarios: [" + kPlain + "]\nseeds: 0..1\ngrid:\n  seed: [1, 2]\n");
+  std::tie(st, out) = run("sweep " + seed_axis.string() + " --plan");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "seed_axis.yaml:4: the seed is not an axis")) << out;
+  std::tie(st, out) =
+      run("sweep " + sweep_file(d, zip).string() + " --plan --set nav.avoid.forward=0.2");
+  EXPECT_EQ(st, 0) << out;  // a field nothing sweeps
 }
 
 // A grid value that does not load is told at the grid's line, not as a --set override.
@@ -297,6 +320,16 @@ TEST(BadInputCli, AGridValueThatDoesNotLoadNamesTheGridsLine) {
       run("sweep " + sweep_file(d, "").string() + " --plan --set nav.avoid.bogus=1");
   EXPECT_EQ(st, kBadInput) << out;
   EXPECT_TRUE(has(out, "--set")) << out;  // there the fixed override is at fault
+  // a zip group's values are tried together, and told at the zip's line
+  std::tie(st, out) = run("sweep " +
+                          sweep_file(d,
+                                     "zip:\n  - {nav.avoid.turn: [0.5, 7], "
+                                     "nav.avoid.hold_frames: [3, 6]}\n")
+                              .string() +
+                          " --plan");
+  EXPECT_EQ(st, kBadInput) << out;
+  EXPECT_TRUE(has(out, "s.yaml:7: zip: nav.avoid.turn: 7, nav.avoid.hold_frames: 6 does not load"))
+      << out;
 }
 
 TEST(BadInputCli, AMisspeltCommandIsNamedWithTheCommands) {
@@ -320,13 +353,16 @@ TEST(BadInputCli, RegressRefusesBadNumbersAndUnwritableReportsBeforeRunning) {
   const std::string base =
       "regress " + (d / "suite").string() + " --seeds 1 --out " + (d / "out").string();
   for (const std::string& bad :
-       {std::string(" -j -1"), std::string(" --timeout 0"), std::string(" --timeout -5"),
-        " --junit " + (d / "afile" / "j.xml").string(), " --report " + (d / "afile" / "r").string(),
+       {std::string(" -j -1"), std::string(" -j 5000"), std::string(" --timeout 0"),
+        std::string(" --timeout -5"), " --junit " + (d / "afile" / "j.xml").string(),
+        " --report " + (d / "afile" / "r").string(),
         " --save-baseline " + (d / "afile" / "b.json").string()}) {
     auto [st, out] = run_within(kSecondsToEnd, base + bad);
     EXPECT_EQ(st, kBadInput) << bad << "\n" << out;
     EXPECT_FALSE(has(out, "[1/1]")) << bad << "\n" << out;  // no episode ran
   }
+  auto [st, out] = run_within(kSecondsToEnd, base + " --junit /dev/null");  // written in place
+  EXPECT_EQ(st, 0) << out;
 }
 
 }  // namespace
