@@ -267,6 +267,7 @@ std::vector<Sequence> plan_sequences(const RecordOptions& o) {
 int run_record(const RecordOptions& o, std::string& current_dir) {
   if (o.frames < 0) throw InputError("--frames must be 0 (no limit) or more");
   const std::vector<Sequence> seqs = plan_sequences(o);
+  refuse_other_outputs(o.out, "record", {kEpisodeFolder});
   // an earlier recording's frames, sequences or video would pass for this one's
   const int removed = remove_earlier_outputs(o.out, kRecordOutputs, kSequenceFolders);
   if (removed)

@@ -43,6 +43,7 @@ int run_render(const RenderOptions& o) {
     throw InputError(o.scenario + ": " + e.what());
   }
   std::printf("GL: %s\n", cam->gl_info().c_str());
+  refuse_other_outputs(o.out, "render", {kEpisodeFolder, kRecordingFolder});
   // an earlier render's frames beyond this one's would pass for this one's
   const int removed = remove_earlier_outputs(o.out, kRenderOutputs);
   if (removed)

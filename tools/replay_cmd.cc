@@ -273,6 +273,7 @@ int run_replay(const ReplayOptions& o) {
   nav::Navigator navigator(params);
   set_target(o, src->size(), navigator);
 
+  refuse_other_outputs(o.out, "replay", {kEpisodeFolder, kRecordingFolder});
   make_output_folder(o.out);
   // an earlier replay's log, video or overlay frames would pass for this one's
   remove_earlier_outputs(o.out, {"perception.jsonl", "overlay.mp4", "overlay.avi",

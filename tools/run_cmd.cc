@@ -64,6 +64,7 @@ std::string prepare_output(const RunOptions& o, const sim::Scenario& sc) {
       o.out.empty() ? "runs/" + (sc.name.empty() ? fs::path(o.scenario).stem().string() : sc.name) +
                           "-" + std::to_string(sc.seed)
                     : o.out;
+  refuse_other_outputs(out, "run", {kRecordingFolder});
   make_output_folder(out);
   const int removed = remove_earlier_outputs(
       out, {"summary.json", "trajectory.csv", "perception.jsonl", "map.png", "overlay.mp4",
@@ -182,6 +183,7 @@ int run_run(const RunOptions& o, std::string& out_dir) {
   const fs::path cache = o.no_bake_cache        ? fs::path()
                          : o.bake_cache.empty() ? user_bake_cache()
                                                 : fs::path(o.bake_cache);
+  if (!o.bake_cache.empty()) make_output_folder(o.bake_cache);  // the user's own: must work
   if (!cache.empty()) sim::Renderer::use_bake_cache(cache);
   const fs::path dir(out);
   out_dir = out;

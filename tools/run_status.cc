@@ -10,6 +10,7 @@
 #endif
 #include <regex>
 
+#include "tools/input_error.h"
 #include "tools/output_file.h"
 
 namespace roverloop {
@@ -50,6 +51,15 @@ void mark_failed(const std::string& path, const std::string& what) {
     write_file(path, nlohmann::json({{"status", kStatusFailed}, {"error", what}}).dump(2) + "\n");
   } catch (const std::exception&) {  // the error being reported is the one that counts
   }
+}
+
+void refuse_other_outputs(const fs::path& dir, const std::string& command,
+                          std::initializer_list<OtherOutput> others) {
+  std::error_code ec;
+  for (const OtherOutput& o : others)
+    if (fs::exists(dir / o.marker, ec))
+      throw InputError(dir.string() + ": holds " + o.what + " (" + o.marker + "), which " +
+                       command + "'s files would mix with; choose another output folder");
 }
 
 int remove_earlier_outputs(const fs::path& dir, const std::vector<std::string>& names,

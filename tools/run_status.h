@@ -8,6 +8,7 @@
 #pragma once
 
 #include <filesystem>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,20 @@ const char* signal_name(int sig);
 // becomes {"status": "failed", "error": what}. Best effort: a folder that cannot be written
 // keeps what it has.
 void mark_failed(const std::string& path, const std::string& what);
+
+// What marks the folder of another command: an episode's summary.json (run), a recording's
+// meta.json (record).
+struct OtherOutput {
+  const char* marker;
+  const char* what;
+};
+inline constexpr OtherOutput kEpisodeFolder{"summary.json", "an episode's results"};
+inline constexpr OtherOutput kRecordingFolder{"meta.json", "a recording"};
+
+// Refuses an output folder that holds another command's results, which `command`'s files would
+// replace in part and mix with: an InputError naming the folder and the fix.
+void refuse_other_outputs(const std::filesystem::path& dir, const std::string& command,
+                          std::initializer_list<OtherOutput> others);
 
 // Removes what an earlier run of the same command left in `dir`: each of `names` (a file or a
 // folder), every folder whose name matches `folder_pattern` (a regular expression; empty:

@@ -1,6 +1,7 @@
 // Output folders say how they ended in one field (summary.json or meta.json "status"):
 // SIGINT and SIGTERM finish the frame under way and write every file; a reused folder holds
-// only what the new run, recording or render wrote; a replay that fails leaves no half log.
+// only what the new run, recording or render wrote, and one of another command is refused; a
+// replay that fails leaves no half log.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -142,6 +143,39 @@ TEST(OutputStatusCli, AReusedFolderHoldsOnlyWhatTheNewRunWrote) {
   }
   EXPECT_EQ(entries(v / "rgb"), 1u);
   EXPECT_EQ(entries(v / "flow"), 0u);  // the first frame has no flow; the old second one went
+}
+
+// A folder that holds another command's results is refused, not mixed into: a run's files beside
+// a recording's meta.json (which would still call it complete), or a recording into a run's.
+TEST(OutputStatusCli, AFolderOfAnotherCommandIsRefusedAndKeptWhole) {
+  const fs::path d = fresh_dir("other");
+  std::ofstream(d / "meta.json") << "{\"status\": \"complete\"}\n";
+  std::ofstream(d / "trajectory.csv") << "the recording's\n";
+  auto [st, out] = run("run " + kScenarios + "open_plain.yaml --set limits.max_time_s=1 " +
+                       "--no-video -q --out " + d.string());
+  EXPECT_EQ(st, 2) << out;
+  EXPECT_NE(out.find("holds a recording (meta.json)"), std::string::npos) << out;
+  EXPECT_EQ(roverloop::testing_cli::slurp(d / "trajectory.csv"), "the recording's\n");
+  for (const char* command : {"render", "replay"}) {
+    std::tie(st, out) = run(std::string(command) + " --out " + d.string());
+    EXPECT_EQ(st, 2) << command << "\n" << out;
+  }
+
+  const fs::path e = fresh_dir("other_run");
+  std::ofstream(e / "summary.json") << "{\"status\": \"complete\"}\n";
+  std::tie(st, out) =
+      run("record " + kScenarios + "rock_ahead.yaml --frames 1 --no-video --out " + e.string());
+  EXPECT_EQ(st, 2) << out;
+  EXPECT_NE(out.find("holds an episode's results (summary.json)"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(e / "frames"));
+
+  // a bake cache the user names must be a folder that can be written
+  std::ofstream(e / "afile") << "x";
+  std::tie(st, out) =
+      run("run " + kScenarios + "open_plain.yaml --set limits.max_time_s=1 " +
+          "--no-video -q --out " + (e / "o").string() + " --bake-cache " + (e / "afile").string());
+  EXPECT_EQ(st, 2) << out;
+  EXPECT_NE(out.find("afile"), std::string::npos) << out;
 }
 
 TEST(OutputStatusCli, AReplayThatFailsOnItsThirdImageLeavesNoLog) {
