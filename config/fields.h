@@ -14,7 +14,10 @@
 // cross-field rules; the navigator checks its parameters once, and its stages trust them.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -35,16 +38,17 @@ struct FieldSpec {
 inline bool in_range(const FieldSpec& s, double v) {
   return std::isfinite(v) && v >= s.min && v <= s.max;
 }
-// A bound as people write it: a whole number in full (2147483647, not 2.14748e+09), any other
-// with up to 6 significant digits.
-inline std::string number_text(double v) {
-  constexpr double kWholeUpTo = 1e15;  // below 2^53: every whole number here is exact
-  std::ostringstream os;
-  if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < kWholeUpTo)
-    os << static_cast<long long>(v);
-  else
-    os << v;
-  return os.str();
+// A number as people write it: the shortest %g of up to `max_digits` significant digits that
+// reads back the same, so that a bound is "2147483647", not "2.14748e+09", and 0.1 is "0.1",
+// not 0.10000000000000001; a measured value can ask for fewer digits (6 for times in messages).
+inline std::string number_text(double v, int max_digits = 17) {
+  constexpr int kFewest = 6;  // printf's default precision
+  char buf[32];
+  for (int digits = kFewest; digits <= std::max(max_digits, kFewest); ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
 }
 
 // What an out-of-range value is told: "is out of range: allowed 0 .. 1 m".

@@ -433,10 +433,10 @@ bool Episode::advance() {
     } else if (g.kind == "stop" && L.nav_stopped && rested) {
       end("success", "stopped in front of the obstacle");
     } else if (now.stuck) {
-      end("stuck", "no progress for " + config::number_text(rp.stuck_time_s) +
-                       " s at t = " + config::number_text(tn) + " s");
+      end("stuck", "no progress for " + config::number_text(rp.stuck_time_s, 6) +
+                       " s at t = " + config::number_text(tn, 6) + " s");
     } else if (L.tick + 1 >= L.max_ticks) {
-      end("timeout", "no outcome within " + config::number_text(s_.limits.max_time_s) + " s");
+      end("timeout", "no outcome within " + config::number_text(s_.limits.max_time_s, 6) + " s");
     }
     if (done()) break;
     ++L.tick;

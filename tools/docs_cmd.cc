@@ -17,17 +17,6 @@
 namespace roverloop {
 namespace {
 
-// A number as the reference prints it: integers plainly, others in the shortest %g that reads
-// back the same, so that 0.1 is "0.1" and not the YAML dump's 0.10000000000000001.
-std::string number(double v) {
-  char buf[32];
-  for (int digits = 6; digits <= 17; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
-
 // A table cell: pipes escaped, so a doc string cannot break the table.
 std::string cell(const std::string& s) {
   std::string out;
@@ -54,8 +43,8 @@ class ReferenceTables {
       value_str = value.empty() ? "\"\"" : value;
     } else {
       type = std::is_integral_v<T> ? "integer" : "number";
-      value_str = number(static_cast<double>(value));
-      range = number(s.min) + " .. " + number(s.max);
+      value_str = config::number_text(static_cast<double>(value));
+      range = config::number_text(s.min) + " .. " + config::number_text(s.max);
     }
     table().rows.push_back("| `" + path(s.name) + "` | " + type + " | `" + cell(value_str) +
                            "` | " + range + " | " + cell(s.unit) + " | " + cell(s.doc) + " |");

@@ -81,7 +81,7 @@ nlohmann::json episode_record(const EpisodeSpec& e, const ProcessResult& pr) {
   if (pr.timed_out) {
     rec["outcome"] = "hang";
     rec["cause"] =
-        "no result within the wall-time limit of " + config::number_text(e.timeout_s) + " s";
+        "no result within the wall-time limit of " + config::number_text(e.timeout_s, 6) + " s";
   } else if (pr.signal) {
     rec["outcome"] = "crash";
     rec["cause"] = "killed by signal " + std::to_string(pr.signal);

@@ -151,7 +151,7 @@ class VideoSource : public FrameSource {
 
 std::unique_ptr<FrameSource> open_source(const std::vector<std::string>& inputs, double fps) {
   if (!(fps > 0))
-    throw InputError("--fps must be greater than 0 (got " + config::number_text(fps) + ")");
+    throw InputError("--fps must be greater than 0 (got " + config::number_text(fps, 6) + ")");
   if (inputs.empty())
     throw InputError("no input given: pass a video file, a folder of images or image files");
   for (const std::string& in : inputs)

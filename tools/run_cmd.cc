@@ -223,7 +223,7 @@ int run_run(const RunOptions& o, std::string& out_dir) {
   if (stopped_by) {
     res.outcome = "interrupted";
     res.cause = std::string("interrupted by ") + signal_name(stopped_by) +
-                " at t = " + config::number_text(res.end_time_s) + " s";
+                " at t = " + config::number_text(res.end_time_s, 6) + " s";
   }
   nlohmann::json summary = summary_json(res, sc, o.scenario);
   summary["status"] = stopped_by ? kStatusInterrupted : kStatusComplete;

@@ -158,17 +158,6 @@ struct WorldOptions {
   bool dump = false;
 };
 
-// Creates the folder a file is to be written into, as `run` and `record` create theirs.
-void create_parent(const std::string& file) {
-  const std::filesystem::path parent = std::filesystem::path(file).parent_path();
-  if (parent.empty()) return;
-  std::error_code ec;
-  std::filesystem::create_directories(parent, ec);
-  if (ec)
-    throw InputError(file + ": cannot create its folder (" + ec.message() +
-                     "); fix the permissions or choose another path");
-}
-
 int run_world(const WorldOptions& o) {
   const sim::Scenario sc = load_scenario(o.scenario, o.set, false);
   if (o.dump) {
@@ -183,8 +172,9 @@ int run_world(const WorldOptions& o) {
   }
   const sim::World& world = *built;
   print_world(world);
-  if (!o.map_path.empty()) create_parent(o.map_path);
-  if (!o.export_path.empty()) create_parent(o.export_path);
+  // both places checked (their folders created) before either is written
+  if (!o.map_path.empty()) check_writable(o.map_path);
+  if (!o.export_path.empty()) check_writable(o.export_path);
   if (!o.map_path.empty()) {
     write_image(o.map_path, top_down_map(world, 20.0), kPngFast, Sync::kDurable);
     std::printf("wrote %s\n", o.map_path.c_str());
